@@ -1,0 +1,63 @@
+#include "core/csv.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+
+namespace tonus::core {
+namespace {
+
+std::string WriteTemp(const std::string& name, const std::string& content) {
+  const std::string path = ::testing::TempDir() + name + std::to_string(::getpid());
+  std::ofstream(path) << content;
+  return path;
+}
+
+TEST(Csv, ReadsHeaderCommentsAndRows) {
+  const auto path = WriteTemp("ok.csv", "# a comment\nt,x\n0,1.5\n\n1,-2e3\n");
+  const CsvTable table = ReadCsv(path, {"x"});
+  ASSERT_EQ(table.rows.size(), 2u);
+  EXPECT_EQ(table.comments.at(0), "a comment");
+  EXPECT_EQ(table.Require("x"), 1u);
+  EXPECT_DOUBLE_EQ(table.rows[1][1], -2000.0);
+  EXPECT_EQ(table.line_numbers[1], 5u);
+}
+
+TEST(Csv, BadNumberNamesFileLineAndField) {
+  const auto path = WriteTemp("bad.csv", "t,x\n0,1\n1,abc\n");
+  try {
+    ReadCsv(path);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3u);
+    EXPECT_EQ(e.field(), "x");
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+  }
+}
+
+TEST(Csv, ShortRowAndMissingColumnAreRejected) {
+  EXPECT_THROW(ReadCsv(WriteTemp("short.csv", "t,x\n0\n")), InputError);
+  EXPECT_THROW(ReadCsv(WriteTemp("miss.csv", "t,x\n0,1\n"), {"y"}), InputError);
+  EXPECT_THROW(ReadCsv("/nonexistent/file.csv"), InputError);
+}
+
+TEST(Csv, NonFiniteIsParsedThenRejectedOnRequest) {
+  const CsvTable table = ReadCsv(WriteTemp("nan.csv", "t,x\n0,nan\n"));
+  EXPECT_TRUE(std::isnan(table.rows[0][1]));
+  EXPECT_THROW(table.RequireFinite(0, 1), InputError);
+}
+
+TEST(Csv, AtomicWriteReplacesWholeFile) {
+  const std::string path = ::testing::TempDir() + "atomic.txt";
+  WriteFileAtomically(path, "first");
+  WriteFileAtomically(path, "second");
+  std::ifstream in(path);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(content, "second");
+  EXPECT_EQ(FormatDouble(0.1), "0.10000000000000001");
+}
+
+}  // namespace
+}  // namespace tonus::core

@@ -1,0 +1,32 @@
+# Shared build helpers. Every target gets the same warnings; tests are GoogleTest executables
+# registered with ctest through gtest_discover_tests.
+include(GoogleTest)
+
+set(TONUS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wconversion
+    -Wno-sign-conversion)
+
+# tonus_library(NAME <name> SOURCES ... [DEPS ...])
+# A static library under common/<dir>; its headers are included as "<dir>/x.hpp" (include root:
+# common/), so a header's path says which library it belongs to.
+function(tonus_library)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  add_library(${ARG_NAME} STATIC ${ARG_SOURCES})
+  target_include_directories(${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR}/common)
+  target_compile_options(${ARG_NAME} PRIVATE ${TONUS_WARNINGS})
+  target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS})
+  set_target_properties(${ARG_NAME} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+# tonus_test(NAME <name> SOURCES ... [DEPS ...])
+function(tonus_test)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_compile_options(${ARG_NAME} PRIVATE ${TONUS_WARNINGS})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${ARG_NAME} PRIVATE
+    TONUS_SHARED_DATA_DIR="${TONUS_SHARED_DIR}/data"
+    TONUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TONUS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
