@@ -1,0 +1,153 @@
+#pragma once
+// Variable-admittance retuner (spec §2.10): from the arm's estimated endpoint impedance choose the
+// robot's virtual mass M_d and damping D_d, rate-limited, passive, stability-checked, with a
+// fail-safe fallback to a conservative set. See docs/admittance.md for the law and its constants.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "admittance/stability.hpp"
+#include "admittance/types.hpp"
+
+namespace tonus::admittance {
+
+struct RetunerConfig {
+  // --- bounds of the published set (eigenvalues of the 3x3 matrices) ---
+  double d_min = 10.0;   // N s/m, least robot damping (relaxed arm: easy guiding)
+  double d_max = 200.0;  // N s/m, most robot damping (also the conservative set)
+  double m_min = 2.0;    // kg, least virtual mass
+  double m_max = 20.0;   // kg, most virtual mass
+  double tau_min = 0.02; // s, least M_d/D_d (admittance bandwidth <= 1/tau_min rad/s)
+  double tau_max = 0.5;  // s, most M_d/D_d (sluggish, "floating" feel beyond)
+  double k_d = 0.0;      // N/m, constant isotropic virtual stiffness (0: hand guiding)
+
+  // --- law (per principal axis of K_H) ---
+  double damping_ratio_target = 0.3;  // 1, zeta of the coupled loop after the delay's damping loss
+  double tau_nominal = 0.05;          // s, M_d = tau_nominal * D_d before the bounds
+  double mass_ratio_min = 1.3;        // 1, M_d >= mass_ratio_min * M_H along each axis
+  double human_damping_credit = 1.0;  // 1, fraction of the arm's D_H counted in the law
+
+  // --- conservative (fallback) set: D_max isotropic with this mass ---
+  double m_conservative = 8.0;  // kg, M_d of the conservative set (tau = m/d_max)
+
+  StabilityConfig stability;  // loop delay and required margins
+
+  // --- smoothing and rate limits (comfort) ---
+  double smoothing_tau_s = 0.03;  // s, first-order smoothing of every parameter toward target
+  double d_rate_max = 2000.0;     // N s/m per s, max spectral-norm rate of D_d
+  double m_rate_max = 100.0;      // kg/s, max spectral-norm rate of M_d (passivity caps too)
+  double safety_rate_factor = 10.0;  // 1, rate multiplier when stepping to safety (see .md)
+  double passivity_fraction = 0.9;   // 1, use at most this share of the passivity budget
+
+  // --- fail-safe ---
+  double stale_deadline_s = 0.1;      // s, no valid estimate for longer -> fallback
+  double resume_hold_s = 0.2;         // s, valid estimates needed this long before adapting
+  double max_future_stamp_s = 0.005;  // s, estimate stamps ahead of now by more are invalid
+
+  // --- plausibility of an estimate (outside: invalid) and the envelope arm ---
+  double k_h_max = 5000.0;        // N/m, largest plausible stiffness eigenvalue
+  double k_h_min = -50.0;         // N/m, smallest tolerated eigenvalue (clamped to 0 in the law)
+  double d_h_max = 100.0;         // N s/m, largest plausible damping eigenvalue
+  double m_h_max = 4.0;           // kg, largest plausible mass eigenvalue
+  double asymmetry_max = 0.5;     // 1, ||K - K'||_F / (2 ||K||_F) above this is invalid
+
+  bool IsValid(std::string* why) const;
+};
+
+// A robot admittance set.
+struct ParamSet {
+  Eigen::Matrix3d m = Eigen::Matrix3d::Identity();  // kg
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();  // N s/m
+};
+
+// One principal axis of the law's target.
+struct AxisTarget {
+  double m_d = 0.0;          // kg
+  double d_d = 0.0;          // N s/m
+  double d_law = 0.0;        // N s/m, the damping-ratio rule before bounds and the check
+  bool raised = false;       // damping raised above the rule to pass the exact check
+  bool feasible = true;      // a set within the bounds passes the check
+};
+
+// The damping-ratio rule along one axis (see docs/admittance.md), then the bounds, then the
+// exact check (damping raised by bisection up to d_max until it passes).
+AxisTarget LawForAxis(const RetunerConfig& config, double k_h, double d_h, double m_h);
+
+// Projects a damping onto the bounds and returns the matching mass (tau_nominal, mass ratio,
+// time-constant bounds). Exposed for tests.
+void AxisSetForDamping(const RetunerConfig& config, double d_in, double m_h, double* m_d,
+                       double* d_d);
+
+// The conservative set: D_max I, m_conservative I.
+ParamSet ConservativeSet(const RetunerConfig& config);
+
+struct StepLimits {
+  double dt_s = 0.001;            // s, time since the previous output
+  double smoothing_tau_s = 0.0;   // s, 0: no smoothing
+  double d_rate_max = 0.0;        // N s/m per s
+  double m_rate_max = 0.0;        // kg/s
+  double passivity_fraction = 0.9;  // 1
+};
+
+// prev + s * alpha * (target - prev), alpha = dt/(tau_s + dt), with the largest s in [0, 1]
+// meeting the rate limits and D_new - (M_new - M_prev)/(2 dt) >= (1 - fraction) D_prev.
+// A convex combination of prev and target, so linear matrix bounds that both meet (eigenvalue
+// bounds, tau_min D <= M <= tau_max D) hold for the result. Returns the step fraction s*alpha.
+double LimitStep(const ParamSet& prev, const ParamSet& target, const StepLimits& limits,
+                 ParamSet* out);
+
+// lambda_min(D[k] - (M[k] - M[k-1]) / (2 dt)), N s/m: >= 0 is the passivity condition.
+double PassivityMargin(const Eigen::Matrix3d& m_prev, const Eigen::Matrix3d& m_now,
+                       const Eigen::Matrix3d& d_now, double dt_s);
+
+// Why an estimate is rejected, or nullptr when it is acceptable at now_ns.
+const char* ValidateEstimate(const RetunerConfig& config, const ArmImpedance& est, int64_t now_ns);
+
+// What the caller knows about the estimate's transport (DDS status).
+enum class LinkStatus : uint8_t { kOk = 0, kPublisherLost, kDeadlineMissed };
+
+class Retuner {
+ public:
+  // Throws std::runtime_error when the config is invalid (message names field and value), or
+  // when the conservative set fails the stability check against the envelope arm.
+  explicit Retuner(const RetunerConfig& config);
+
+  // One control step at now_ns (monotonic, ns). `estimate`: a new estimate received since the
+  // last step, or nullopt. No allocation; never throws.
+  AdmittanceCommand Step(int64_t now_ns, const std::optional<ArmImpedance>& estimate,
+                         LinkStatus link = LinkStatus::kOk);
+
+  const RetunerConfig& config() const { return config_; }
+  const ParamSet& target() const { return target_; }        // current law target
+  const ArmAxes& reference_arm() const { return ref_arm_; }  // arm the checks use
+  bool has_reference_arm() const { return has_ref_; }
+
+ private:
+  void AcceptEstimate(const ArmImpedance& est);
+  StabilityReport Check(const ParamSet& set) const;
+
+  RetunerConfig config_;
+  ParamSet conservative_;
+  ParamSet target_;
+  bool target_feasible_ = true;
+  ArmAxes ref_arm_;          // latest accepted estimate; envelope corner before any
+  bool has_ref_ = false;
+  int64_t ref_source_stamp_ns_ = 0;
+  Eigen::Matrix3d k_d_ = Eigen::Matrix3d::Zero();
+
+  AdmittanceCommand last_;
+  bool started_ = false;
+  int64_t last_now_ns_ = 0;
+  int64_t last_valid_stamp_ns_ = 0;
+  bool ever_valid_ = false;
+  bool last_estimate_ok_ = true;     // the latest received estimate was accepted
+  const char* last_invalid_text_ = "";
+  bool valid_run_ = false;           // estimates valid and fresh since valid_since_ns_
+  int64_t valid_since_ns_ = 0;
+  Mode mode_ = Mode::kStartup;
+};
+
+}  // namespace tonus::admittance

@@ -1,0 +1,137 @@
+// Robot simulator tests: the admittance filter and delay, the minimum-jerk reference, the
+// time-domain loop against the analytic delay margin, and the closed-loop claims (a)-(c).
+#include "robotsim/scenario.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace tonus::robotsim {
+namespace {
+
+const Eigen::Matrix3d kI = Eigen::Matrix3d::Identity();
+
+TEST(RobotSimTest, ConstantForceGivesVelocityForceOverDampingAfterTheDelay) {
+  RobotSimConfig c;
+  c.loop_delay_s = 0.02;
+  AdmittanceRobot robot(c);
+  EXPECT_EQ(robot.delay_steps(), 20);
+  const Eigen::Vector3d f(10.0, -5.0, 2.0);
+  // Record the filter's own state through a zero-delay twin and compare.
+  RobotSimConfig c1 = c;
+  c1.loop_delay_s = 0.001;
+  AdmittanceRobot twin(c1);
+  std::vector<Eigen::Vector3d> twin_x;
+  for (int i = 0; i < 3000; ++i) {
+    robot.Step(f, 2.0 * kI, 40.0 * kI, Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero());
+    twin_x.push_back(twin.Step(f, 2.0 * kI, 40.0 * kI, Eigen::Matrix3d::Zero(),
+                               Eigen::Vector3d::Zero()).position);
+  }
+  EXPECT_NEAR((robot.state().velocity - f / 40.0).norm(), 0.0, 1e-9);  // tau = 0.05 s, 3 s run
+  // Delay: the handle equals the twin (1-step delay) 19 steps earlier.
+  EXPECT_NEAR((robot.state().position - twin_x[3000 - 1 - 19]).norm(), 0.0, 1e-12);
+  // Free response of a first-order velocity mode: v(t) = F/D (1 - e^{-t D/M}); check 50 ms.
+  AdmittanceRobot r2(c1);
+  for (int i = 0; i < 51; ++i) r2.Step(f, 2.0 * kI, 40.0 * kI, Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero());
+  const double expect = 10.0 / 40.0 * (1.0 - std::exp(-0.05 * 20.0));
+  EXPECT_NEAR(r2.state().velocity.x(), expect, 0.01 * expect);  // backward Euler, 1 ms
+}
+
+TEST(RobotSimTest, ConfigValidation) {
+  RobotSimConfig c;
+  std::string why;
+  EXPECT_TRUE(c.IsValid(&why));
+  c.loop_delay_s = 0.0305;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("robotsim.loop_delay_s = 0.0305"), std::string::npos) << why;
+  EXPECT_THROW(AdmittanceRobot r(c), std::runtime_error);
+}
+
+TEST(RobotSimTest, MinimumJerkReference) {
+  HumanArmConfig arm;
+  const Eigen::Vector3d a(0, 0.4, 0), b(0.3, 0.4, 0.1);
+  arm.start = a;
+  arm.moves = {MinJerkMove{1.0, 0.8, a, b}};
+  EXPECT_NEAR((EvaluateArm(arm, 0.5).x_ref - a).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((EvaluateArm(arm, 2.0).x_ref - b).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((EvaluateArm(arm, 1.4).x_ref - 0.5 * (a + b)).norm(), 0.0, 1e-12);  // symmetric
+  // Peak speed of a minimum-jerk move: 15/8 * distance / duration, at mid-move.
+  EXPECT_NEAR(EvaluateArm(arm, 1.4).v_ref.norm(), 1.875 * (b - a).norm() / 0.8, 1e-9);
+  // Velocity is the derivative of position (central difference).
+  const double h = 1e-6;
+  const Eigen::Vector3d fd = (EvaluateArm(arm, 1.2 + h).x_ref - EvaluateArm(arm, 1.2 - h).x_ref) / (2 * h);
+  EXPECT_NEAR((fd - EvaluateArm(arm, 1.2).v_ref).norm(), 0.0, 1e-6);
+}
+
+// The time-domain loop agrees with the analytic delay margin: the stiff arm against the fixed
+// low set decays at 0.8 T* and grows at 1.2 T* (delays rounded to the 1 ms servo period).
+TEST(RobotSimTest, TimeDomainInstabilityOnsetMatchesDelayMargin) {
+  ScenarioConfig base = DefaultScenario(ControllerKind::kFixed);
+  base.fixed = FixedLowSet(base);
+  base.arm.k_relaxed = base.arm.k_stiff;  // stiff from the start
+  base.arm.d_relaxed = base.arm.d_stiff;
+  base.arm.start = base.robot.x0 + Eigen::Vector3d(0.01, 0.0, 0.0);  // 1 cm step excitation
+  base.arm.moves.clear();
+  base.duration_s = 4.0;
+  base.early_from_s = 0.5;
+  base.early_to_s = 1.0;
+  base.late_from_s = 3.5;
+  base.late_to_s = 4.0;
+  admittance::ArmImpedance truth;
+  truth.k = base.arm.k_stiff;
+  truth.d = base.arm.d_stiff;
+  truth.m = base.arm.m_h;
+  const double t_star =
+      admittance::CheckStability(base.fixed.m, base.fixed.d, Eigen::Matrix3d::Zero(),
+                                 admittance::DecomposeArm(truth), base.retuner.stability)
+          .delay_margin_s;
+  ASSERT_GT(t_star, 0.01);
+  ASSERT_LT(t_star, 0.08);
+  for (double factor : {0.8, 1.2}) {
+    ScenarioConfig c = base;
+    c.robot.loop_delay_s = 1e-3 * std::round(factor * t_star / 1e-3);
+    const ScenarioResult r = RunScenario(c);
+    if (factor < 1.0) {
+      EXPECT_FALSE(r.diverged);
+      EXPECT_LT(r.growth_ratio, 0.2) << "delay " << c.robot.loop_delay_s << " T* " << t_star;
+    } else {
+      EXPECT_TRUE(r.diverged || r.growth_ratio > 5.0)
+          << "delay " << c.robot.loop_delay_s << " T* " << t_star << " growth " << r.growth_ratio;
+    }
+  }
+}
+
+// Claims (a), (b), (c) on the default scenario (30 ms loop delay).
+TEST(RobotSimTest, RetuningStableWhenArmStiffensFixedLowGrowsAndFixedHighIsHeavier) {
+  const ScenarioConfig retuned_cfg = DefaultScenario(ControllerKind::kRetuned);
+  ScenarioConfig low_cfg = DefaultScenario(ControllerKind::kFixed);
+  low_cfg.fixed = FixedLowSet(low_cfg);
+  ScenarioConfig high_cfg = DefaultScenario(ControllerKind::kFixed);
+  high_cfg.fixed = FixedHighSet(high_cfg);
+  const ScenarioResult retuned = RunScenario(retuned_cfg);
+  const ScenarioResult low = RunScenario(low_cfg);
+  const ScenarioResult high = RunScenario(high_cfg);
+
+  // (a) with retuning the stiffened loop decays after the excitation, with the margin the
+  // retuner promises at every step of the stiff phase.
+  EXPECT_FALSE(retuned.diverged);
+  EXPECT_LT(retuned.growth_ratio, 1e-2);
+  EXPECT_GE(retuned.min_delay_margin_s,
+            retuned_cfg.retuner.stability.delay_margin_factor * retuned_cfg.robot.loop_delay_s);
+  EXPECT_EQ(retuned.fallback_steps, 0);
+  // (b) the same arm and delay with the fixed low (relaxed-tuned) damping: growing oscillation.
+  EXPECT_TRUE(low.diverged || low.growth_ratio > 2.0) << low.growth_ratio;
+  EXPECT_LT(low.min_delay_margin_s, low_cfg.robot.loop_delay_s);
+  // (c) relaxed phase: retuning needs much less operator force than the fixed high damping.
+  EXPECT_LT(retuned.relaxed_rms_force_n, 0.5 * high.relaxed_rms_force_n);
+  EXPECT_LT(retuned.relaxed_peak_force_n, 0.5 * high.relaxed_peak_force_n);
+  EXPECT_LT(retuned.relaxed_work_j, 0.6 * high.relaxed_work_j);
+  // The relaxed-tuned fixed set is itself fine while relaxed (it is the stiffening that hurts).
+  EXPECT_LT(low.relaxed_rms_force_n, 0.5 * high.relaxed_rms_force_n);
+  std::printf("retuned rmsF %.3f growth %.3g | low growth %.3g | high rmsF %.3f\n",
+              retuned.relaxed_rms_force_n, retuned.growth_ratio, low.growth_ratio,
+              high.relaxed_rms_force_n);
+}
+
+}  // namespace
+}  // namespace tonus::robotsim
