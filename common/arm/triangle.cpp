@@ -31,9 +31,10 @@ ArmTriangle TriangleFromDirections(const Eigen::Vector3d& r, const Eigen::Vector
   ArmTriangle triangle;
   triangle.r = r.normalized();
   const Eigen::Vector3d f_unit = f.normalized();
-  // Angle between the segments at the elbow: pi when straight (f = r), 0 folded back.
-  triangle.alpha = kPi - SafeAcos(triangle.r.dot(f_unit));
+  // Angle between the segments at the elbow: pi when straight (f = r), 0 folded back. atan2
+  // keeps full precision near a straight arm, where acos resolves only ~1e-8 rad.
   const Eigen::Vector3d normal = f_unit.cross(triangle.r);
+  triangle.alpha = kPi - std::atan2(normal.norm(), triangle.r.dot(f_unit));
   if (normal.norm() >= options.min_plane_sine) {
     triangle.l = normal.normalized();
     if (status) status->plane_held = false;
