@@ -1,0 +1,84 @@
+# Middleware layer (spec §3): typed transport over the plain messages; Fast DDS inside only.
+tonus_library(NAME tonus_dds
+  SOURCES config.cpp transport.cpp cdr.cpp convert.cpp in_memory_transport.cpp
+          fastdds_transport.cpp ping.cpp
+  DEPS tonus_messages tonus_idl_fastdds fastrtps fastcdr Threads::Threads)
+
+# tonus-dds-ping (build/bin): one-hop round-trip latency, spawns its own pong peer.
+add_executable(tonus-dds-ping ping_main.cpp)
+target_compile_options(tonus-dds-ping PRIVATE ${TONUS_WARNINGS})
+target_link_libraries(tonus-dds-ping PRIVATE tonus_dds CLI11::CLI11)
+target_compile_definitions(tonus-dds-ping PRIVATE
+  TONUS_DEFAULT_PROFILES="${PROJECT_SOURCE_DIR}/deploy/qos/tonus_profiles.xml")
+
+# Tests: same as tonus_test() but ctest names get the prefix "dds_" (ctest -R dds_).
+function(tonus_dds_gtest name)
+  add_executable(${name} ${ARGN})
+  target_compile_options(${name} PRIVATE ${TONUS_WARNINGS})
+  target_link_libraries(${name} PRIVATE tonus_dds GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE TONUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             TONUS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} TEST_PREFIX "dds_" DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+tonus_dds_gtest(dds_cdr_test cdr_test.cpp)
+tonus_dds_gtest(dds_transport_test transport_test.cpp)
+
+# Multi-process tests: private domain ids 41..48 (41 in-process, 42..48 one per test below), so
+# they may run in parallel.
+set(_profiles ${PROJECT_SOURCE_DIR}/deploy/qos/tonus_profiles.xml)
+add_executable(dds_test_peer dds_test_peer.cpp)
+target_compile_options(dds_test_peer PRIVATE ${TONUS_WARNINGS})
+target_link_libraries(dds_test_peer PRIVATE tonus_dds CLI11::CLI11)
+set_target_properties(dds_test_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+set(_driver ${CMAKE_CURRENT_SOURCE_DIR}/run_two_process.sh)
+set(_peer $<TARGET_FILE:dds_test_peer>)
+
+add_test(NAME dds_two_process_shm
+  COMMAND ${_driver}
+    ${_peer} --role sub --domain 42 --profiles ${_profiles} --count 200 --
+    ${_peer} --role pub --domain 42 --profiles ${_profiles} --count 200 --period-ms 2)
+add_test(NAME dds_two_process_udp_localhost
+  COMMAND ${_driver}
+    ${_peer} --role sub --domain 43 --profiles ${_profiles} --count 200
+             --participant-profile tonus_participant_udp_localhost --
+    ${_peer} --role pub --domain 43 --profiles ${_profiles} --count 200 --period-ms 2
+             --participant-profile tonus_participant_udp_localhost)
+# Publisher stops (deadline missed after 200 ms), then is SIGKILLed (liveliness lost after the
+# 1 s lease of tonus_estimate).
+add_test(NAME dds_deadline_and_liveliness_lost
+  COMMAND ${_driver}
+    ${_peer} --role sub --domain 44 --profiles ${_profiles} --count 20 --expect-deadline
+             --expect-liveliness-lost --
+    ${_peer} --role pub --domain 44 --profiles ${_profiles} --count 20 --then crash)
+# Replay as fast as possible through tonus_replay_lossless into a slow consumer with a small
+# queue: every one of 20000 samples must arrive, in order (the writer is paced, nothing dropped).
+add_test(NAME dds_replay_lossless
+  COMMAND ${_driver}
+    ${_peer} --role sub --domain 48 --profiles ${_profiles} --count 20000
+             --profile tonus_replay_lossless --queue 64 --backpressure --consume-us 20 --
+    ${_peer} --role pub --domain 48 --profiles ${_profiles} --count 20000 --period-ms 0
+             --profile tonus_replay_lossless)
+set_tests_properties(dds_two_process_shm dds_two_process_udp_localhost
+  dds_deadline_and_liveliness_lost dds_replay_lossless PROPERTIES LABELS integration TIMEOUT 60)
+
+# Cross-vendor: Fast DDS publisher -> Cyclone DDS C subscriber (idlc types) over UDPv4 loopback.
+# (idl/ builds tonus_idl_cyclone under the same condition; it is configured after common/.)
+find_package(CycloneDDS QUIET CONFIG)
+find_program(IDLC_EXECUTABLE idlc)
+if(CycloneDDS_FOUND AND IDLC_EXECUTABLE)
+  add_executable(dds_cyclone_sub dds_cyclone_sub.c)
+  target_link_libraries(dds_cyclone_sub PRIVATE tonus_idl_cyclone CycloneDDS::ddsc)
+  set_target_properties(dds_cyclone_sub PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_test(NAME dds_cyclone_interop
+    COMMAND ${_driver}
+      $<TARGET_FILE:dds_cyclone_sub> 45 100 20 --
+      ${_peer} --role pub --domain 45 --profiles ${_profiles} --count 100 --period-ms 5
+               --participant-profile tonus_participant_udp_localhost)
+  set_tests_properties(dds_cyclone_interop PROPERTIES LABELS integration TIMEOUT 60
+    ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclone_localhost.xml")
+endif()
+
+add_test(NAME dds_ping_smoke
+  COMMAND $<TARGET_FILE:tonus-dds-ping> --domain 46 --samples 50 --warmup 5 --period-ms 2)
+set_tests_properties(dds_ping_smoke PROPERTIES LABELS integration TIMEOUT 60)

@@ -1,0 +1,92 @@
+#include "dds/config.hpp"
+
+#include <cerrno>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace tonus::dds {
+
+TransportKind ParseTransportKind(const std::string& text) {
+  if (text == "profile") return TransportKind::kProfile;
+  if (text == "shm") return TransportKind::kShm;
+  if (text == "udp") return TransportKind::kUdp;
+  if (text == "both") return TransportKind::kBoth;
+  throw std::invalid_argument("dds.transport = '" + text +
+                              "' must be one of profile, shm, udp, both");
+}
+
+const char* ToString(TransportKind kind) {
+  switch (kind) {
+    case TransportKind::kProfile:
+      return "profile";
+    case TransportKind::kShm:
+      return "shm";
+    case TransportKind::kUdp:
+      return "udp";
+    case TransportKind::kBoth:
+      return "both";
+  }
+  return "?";
+}
+
+namespace {
+bool IsIpv4(const std::string& s) {
+  int parts = 0;
+  std::size_t i = 0;
+  while (i <= s.size()) {
+    std::size_t j = s.find('.', i);
+    if (j == std::string::npos) j = s.size();
+    if (j == i || j - i > 3) return false;
+    int v = 0;
+    for (std::size_t k = i; k < j; ++k) {
+      if (s[k] < '0' || s[k] > '9') return false;
+      v = v * 10 + (s[k] - '0');
+    }
+    if (v > 255) return false;
+    ++parts;
+    i = j + 1;
+  }
+  return parts == 4;
+}
+}  // namespace
+
+bool DdsConfig::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (domain_id < 0 || domain_id > 232)
+    return fail("dds.domain_id = " + std::to_string(domain_id) + " must be in 0..232");
+  if (participant_profile.empty() && !profiles_xml.empty())
+    return fail("dds.participant_profile is empty but dds.profiles_xml = '" + profiles_xml +
+                "' is set: name the participant profile to use");
+  for (const auto& ip : interface_whitelist) {
+    if (!IsIpv4(ip))
+      return fail("dds.interface_whitelist entry '" + ip + "' is not an IPv4 address");
+  }
+  if (!interface_whitelist.empty() && transport != TransportKind::kUdp &&
+      transport != TransportKind::kBoth)
+    return fail(std::string("dds.interface_whitelist is set but dds.transport = ") +
+                ToString(transport) + ": a whitelist needs transport udp or both");
+  if (flow_period_ms < 1)
+    return fail("dds.flow_period_ms = " + std::to_string(flow_period_ms) + " must be >= 1");
+  return true;
+}
+
+void ApplyEnvironment(DdsConfig* config) {
+  if (const char* v = std::getenv("TONUS_DOMAIN_ID"); v != nullptr && *v != '\0') {
+    char* end = nullptr;
+    errno = 0;
+    const long id = std::strtol(v, &end, 10);
+    if (errno != 0 || end == v || *end != '\0' || id < 0 || id > 232)
+      throw std::invalid_argument(std::string("TONUS_DOMAIN_ID = '") + v +
+                                  "' must be an integer in 0..232");
+    config->domain_id = static_cast<int>(id);
+  }
+  if (const char* v = std::getenv("TONUS_DDS_PROFILES"); v != nullptr && *v != '\0')
+    config->profiles_xml = v;
+  if (const char* v = std::getenv("TONUS_DDS_TRANSPORT"); v != nullptr && *v != '\0')
+    config->transport = ParseTransportKind(v);
+}
+
+}  // namespace tonus::dds

@@ -1,0 +1,47 @@
+// Middleware configuration of one process (spec §3: domain id, transports and interfaces come
+// from configuration; QoS comes from the XML profiles file).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace tonus::dds {
+
+// Which transports the DomainParticipant uses.
+enum class TransportKind : uint8_t {
+  kProfile = 0,  // as the participant profile in the XML file says (default)
+  kShm = 1,      // shared memory only: every process on one host
+  kUdp = 2,      // UDPv4 only: processes across hosts (and the Cyclone DDS / ROS 2 peers)
+  kBoth = 3,     // shared memory to local peers, UDPv4 to remote ones
+};
+
+// "profile", "shm", "udp", "both"; throws std::invalid_argument naming the text otherwise.
+TransportKind ParseTransportKind(const std::string& text);
+const char* ToString(TransportKind kind);
+
+struct DdsConfig {
+  int domain_id = 0;         // DDS domain id, 0..232 (RTPS default port mapping)
+  std::string profiles_xml;  // path of deploy/qos/tonus_profiles.xml; empty = only the
+                             // Fast DDS defaults (env FASTRTPS_DEFAULT_PROFILES_FILE)
+  std::string participant_profile = "tonus_participant_shm";  // participant profile name
+  std::string participant_name = "tonus";  // DDS participant name (shown by discovery tools)
+  TransportKind transport = TransportKind::kProfile;  // override of the profile's transports
+  std::vector<std::string> interface_whitelist;       // IPv4 addresses the UDP transport may use
+                                                      // (empty = all); needs transport udp or both
+  // Flow controller for writers created with the profile `flow_controlled_profile` (Fast DDS
+  // 2.9.1's XML parser has no flow-controller element, so it is configured here).
+  std::string flow_controlled_profile = "tonus_replay_lossless";
+  uint64_t flow_max_bytes_per_period = 0;  // bytes per period; 0 = no bandwidth limit (the
+                                           // reliable keep-all history still paces the writer)
+  uint64_t flow_period_ms = 10;            // ms, period of the byte budget, >= 1
+
+  bool IsValid(std::string* why) const;
+};
+
+// Overrides fields from the environment: TONUS_DOMAIN_ID (integer), TONUS_DDS_PROFILES (path),
+// TONUS_DDS_TRANSPORT (profile|shm|udp|both). Throws std::invalid_argument on a malformed value.
+void ApplyEnvironment(DdsConfig* config);
+
+}  // namespace tonus::dds

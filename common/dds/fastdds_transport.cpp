@@ -1,0 +1,367 @@
+#include "dds/fastdds_transport.hpp"
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <atomic>
+#include <cstdio>
+#include <fastdds/dds/core/policy/QosPolicies.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/flowcontrol/FlowControllerDescriptor.hpp>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+
+#include "AdmittanceCommand_PubSubTypes.h"
+#include "ArmImpedance_PubSubTypes.h"
+#include "ArmPosture_PubSubTypes.h"
+#include "ArmStiffness_PubSubTypes.h"
+#include "Calibration_PubSubTypes.h"
+#include "Coactivation_PubSubTypes.h"
+#include "EmgSample_PubSubTypes.h"
+#include "ImuSample_PubSubTypes.h"
+#include "RobotState_PubSubTypes.h"
+#include "dds/convert.hpp"
+
+namespace tonus::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastdds::rtps;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+namespace {
+
+constexpr char kFlowControllerName[] = "tonus_replay_flow";
+
+template <class Msg>
+struct PubSubTypeOf;
+#define TONUS_DDS_PUBSUB_OF(T)              \
+  template <>                               \
+  struct PubSubTypeOf<msg::T> {             \
+    using type = msg::dds_::T##_PubSubType; \
+  };
+TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_PUBSUB_OF)
+#undef TONUS_DDS_PUBSUB_OF
+
+// XML files are loaded once per process (loading twice reports duplicated profiles).
+void LoadProfilesOnce(const std::string& path) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (path.empty() || loaded.count(path) != 0) return;
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
+      ReturnCode_t::RETCODE_OK)
+    throw std::runtime_error("DDS QoS profiles file '" + path +
+                             "' could not be loaded (missing or invalid XML; Fast DDS logs why)");
+  loaded.insert(path);
+}
+
+}  // namespace
+
+struct FastDdsTransport::Impl {
+  DdsConfig config;
+  FastDdsTransport* owner = nullptr;
+  fdds::DomainParticipant* participant = nullptr;
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+  std::mutex mutex;  // topics
+  std::map<std::string, fdds::Topic*> topics;
+  std::atomic<int> live_endpoints{0};
+
+  fdds::Topic* GetTopic(const std::string& name, const fdds::TypeSupport& type) {
+    std::lock_guard<std::mutex> lock(mutex);
+    const std::string type_name = type.get_type_name();
+    if (participant->find_type(type_name).empty() &&
+        type.register_type(participant) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("DDS: cannot register type '" + type_name + "'");
+    auto it = topics.find(name);
+    if (it != topics.end()) {
+      if (it->second->get_type_name() != type_name)
+        throw std::runtime_error("DDS topic '" + name + "' already exists with type '" +
+                                 it->second->get_type_name() + "', requested '" + type_name + "'");
+      return it->second;
+    }
+    fdds::Topic* t = participant->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr)
+      throw std::runtime_error("DDS: cannot create topic '" + name + "' of type '" + type_name +
+                               "'");
+    topics[name] = t;
+    return t;
+  }
+
+  void Post(StatusKind kind, const std::string& topic, int32_t total, int32_t current) noexcept {
+    owner->PostEvent(kind, topic, total, current);
+  }
+};
+
+namespace {
+
+template <class Msg>
+class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListener {
+  using D = typename DdsTypeOf<Msg>::type;
+
+ public:
+  FastPublisher(FastDdsTransport::Impl* impl, const EndpointOptions& o)
+      : Publisher<Msg>(o.topic, o.profile), impl_(impl) {
+    fdds::TypeSupport type(new typename PubSubTypeOf<Msg>::type());
+    fdds::Topic* topic = impl_->GetTopic(o.topic, type);
+    fdds::DataWriterQos qos;
+    if (impl_->publisher->get_datawriter_qos_from_profile(o.profile, qos) !=
+        ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("DDS: no data_writer profile '" + o.profile + "' in '" +
+                               impl_->config.profiles_xml + "' (topic '" + o.topic + "')");
+    // XCDR1 on the wire whatever the profile says: Cyclone DDS and ROS 2 read plain CDR of
+    // @final types; 2.9.1's XML parser has no data representation element.
+    qos.representation().m_value.clear();
+    qos.representation().m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
+    if (o.profile == impl_->config.flow_controlled_profile &&
+        impl_->config.flow_max_bytes_per_period > 0) {
+      qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+      qos.publish_mode().flow_controller_name = kFlowControllerName;
+    }
+    writer_ = impl_->publisher->create_datawriter(topic, qos, this, fdds::StatusMask::all());
+    if (writer_ == nullptr)
+      throw std::runtime_error("DDS: cannot create a writer on '" + o.topic + "' with profile '" +
+                               o.profile + "'");
+    impl_->live_endpoints++;
+  }
+  ~FastPublisher() override {
+    impl_->publisher->delete_datawriter(writer_);
+    impl_->live_endpoints--;
+  }
+  int32_t matched() const override { return matched_.load(); }
+  bool WaitForAcknowledgments(std::chrono::nanoseconds timeout) override {
+    const int64_t ns = timeout.count();
+    const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(ns / 1000000000),
+                                           static_cast<uint32_t>(ns % 1000000000));
+    return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+  }
+
+ protected:
+  bool DoPublish(const Msg& m) noexcept override {
+    try {
+      D d;
+      ToDds(m, &d);
+      return writer_->write(&d);
+    } catch (...) {
+      return false;
+    }
+  }
+
+ private:
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    matched_.store(s.current_count);
+    impl_->Post(s.current_count_change > 0 ? StatusKind::kMatched : StatusKind::kUnmatched,
+                this->topic(), s.total_count, s.current_count);
+  }
+  void on_offered_deadline_missed(fdds::DataWriter*,
+                                  const fdds::OfferedDeadlineMissedStatus& s) override {
+    impl_->Post(StatusKind::kOfferedDeadlineMissed, this->topic(), s.total_count, 0);
+  }
+  void on_offered_incompatible_qos(fdds::DataWriter*,
+                                   const fdds::OfferedIncompatibleQosStatus& s) override {
+    impl_->Post(StatusKind::kIncompatibleQos, this->topic(), s.total_count,
+                static_cast<int32_t>(s.last_policy_id));
+  }
+  void on_liveliness_lost(fdds::DataWriter*, const fdds::LivelinessLostStatus& s) override {
+    impl_->Post(StatusKind::kWriterLivelinessLost, this->topic(), s.total_count, 0);
+  }
+
+  FastDdsTransport::Impl* impl_;
+  fdds::DataWriter* writer_ = nullptr;
+  std::atomic<int32_t> matched_{0};
+};
+
+template <class Msg>
+class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderListener {
+  using D = typename DdsTypeOf<Msg>::type;
+
+ public:
+  FastSubscriber(FastDdsTransport::Impl* impl, const EndpointOptions& o, Activity* activity)
+      : Subscriber<Msg>(o.topic, o.profile, o.queue_capacity, o.overflow, activity),
+        impl_(impl),
+        overflow_(o.overflow) {
+    fdds::TypeSupport type(new typename PubSubTypeOf<Msg>::type());
+    fdds::Topic* topic = impl_->GetTopic(o.topic, type);
+    fdds::DataReaderQos qos;
+    if (impl_->subscriber->get_datareader_qos_from_profile(o.profile, qos) !=
+        ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("DDS: no data_reader profile '" + o.profile + "' in '" +
+                               impl_->config.profiles_xml + "' (topic '" + o.topic + "')");
+    reader_ = impl_->subscriber->create_datareader(topic, qos, this, fdds::StatusMask::all());
+    if (reader_ == nullptr)
+      throw std::runtime_error("DDS: cannot create a reader on '" + o.topic + "' with profile '" +
+                               o.profile + "'");
+    impl_->live_endpoints++;
+  }
+  ~FastSubscriber() override {
+    impl_->subscriber->delete_datareader(reader_);
+    impl_->live_endpoints--;
+  }
+
+ private:
+  // Middleware thread: take everything available, copy into the bounded queue. Never blocks on
+  // the worker, never throws (an exception is counted in listener_errors).
+  void on_data_available(fdds::DataReader* reader) override { TakeAvailable(reader, false); }
+  void Refill() noexcept override { TakeAvailable(reader_, true); }
+
+  // In kBackpressure mode the listener and the worker (Refill) both take; take_mutex_ keeps
+  // samples in order. The listener only try-locks: Fast DDS calls it holding the reader's own
+  // mutex, which the worker's take_next_sample needs (waiting would deadlock). When the worker
+  // holds the lock it is taking anyway; the listener wakes it so it takes the new sample too.
+  void TakeAvailable(fdds::DataReader* reader, bool worker) noexcept {
+    if (reader == nullptr) return;
+    const bool backpressure = overflow_ == Overflow::kBackpressure;
+    std::unique_lock<std::mutex> lock(take_mutex_, std::defer_lock);
+    if (backpressure) {
+      if (worker) {
+        lock.lock();
+      } else if (!lock.try_lock()) {
+        impl_->owner->activity().Notify();
+        return;
+      }
+    }
+    try {
+      D d;
+      Msg m;
+      fdds::SampleInfo info;
+      while ((!backpressure || !this->QueueFull()) &&
+             reader->take_next_sample(&d, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        FromDds(d, &m);
+        if (!this->Deliver(m)) {
+          if (!overflowing_) impl_->Post(StatusKind::kQueueOverflow, this->topic(), 1, 0);
+          overflowing_ = true;
+        } else {
+          overflowing_ = false;
+        }
+      }
+    } catch (...) {
+      this->listener_errors_++;
+    }
+  }
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& s) override {
+    this->matched_writers_.store(s.current_count);
+    impl_->Post(s.current_count_change > 0 ? StatusKind::kMatched : StatusKind::kUnmatched,
+                this->topic(), s.total_count, s.current_count);
+  }
+  void on_requested_deadline_missed(fdds::DataReader*,
+                                    const fdds::RequestedDeadlineMissedStatus& s) override {
+    this->deadline_missed_.store(s.total_count);
+    impl_->Post(StatusKind::kDeadlineMissed, this->topic(), s.total_count, 0);
+  }
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+    this->alive_writers_.store(s.alive_count);
+    if (s.not_alive_count_change > 0) {
+      this->liveliness_lost_ += s.not_alive_count_change;
+      impl_->Post(StatusKind::kLivelinessLost, this->topic(), this->liveliness_lost_.load(),
+                  s.alive_count);
+    }
+    if (s.alive_count_change > 0)
+      impl_->Post(StatusKind::kLivelinessRegained, this->topic(), s.alive_count, s.alive_count);
+  }
+  void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
+    impl_->Post(StatusKind::kSampleLost, this->topic(), s.total_count, 0);
+  }
+  void on_requested_incompatible_qos(fdds::DataReader*,
+                                     const fdds::RequestedIncompatibleQosStatus& s) override {
+    impl_->Post(StatusKind::kIncompatibleQos, this->topic(), s.total_count,
+                static_cast<int32_t>(s.last_policy_id));
+  }
+
+  FastDdsTransport::Impl* impl_;
+  fdds::DataReader* reader_ = nullptr;
+  Overflow overflow_;
+  std::mutex take_mutex_;
+  bool overflowing_ = false;  // listener thread only: one kQueueOverflow event per burst
+};
+
+}  // namespace
+
+FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
+  std::string why;
+  if (!config.IsValid(&why)) throw std::runtime_error("DDS configuration: " + why);
+  impl_->config = config;
+  impl_->owner = this;
+  LoadProfilesOnce(config.profiles_xml);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+
+  fdds::DomainParticipantQos pqos = fdds::PARTICIPANT_QOS_DEFAULT;
+  if (!config.participant_profile.empty() &&
+      factory->get_participant_qos_from_profile(config.participant_profile, pqos) !=
+          ReturnCode_t::RETCODE_OK)
+    throw std::runtime_error("DDS: no participant profile '" + config.participant_profile +
+                             "' in '" + config.profiles_xml + "'");
+  pqos.name(config.participant_name);
+  if (config.transport != TransportKind::kProfile) {
+    auto& t = pqos.transport();
+    t.use_builtin_transports = false;
+    t.user_transports.clear();
+    if (config.transport == TransportKind::kShm || config.transport == TransportKind::kBoth)
+      t.user_transports.push_back(std::make_shared<frtps::SharedMemTransportDescriptor>());
+    if (config.transport == TransportKind::kUdp || config.transport == TransportKind::kBoth) {
+      auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+      for (const auto& ip : config.interface_whitelist) udp->interfaceWhiteList.emplace_back(ip);
+      t.user_transports.push_back(udp);
+    }
+  }
+  if (config.flow_max_bytes_per_period > 0) {
+    auto fc = std::make_shared<frtps::FlowControllerDescriptor>();
+    fc->name = kFlowControllerName;
+    fc->max_bytes_per_period = static_cast<int32_t>(config.flow_max_bytes_per_period);
+    fc->period_ms = config.flow_period_ms;
+    pqos.flow_controllers().push_back(fc);
+  }
+  impl_->participant = factory->create_participant(config.domain_id, pqos);
+  if (impl_->participant == nullptr)
+    throw std::runtime_error("DDS: cannot create a participant on domain " +
+                             std::to_string(config.domain_id) + " with profile '" +
+                             config.participant_profile + "' (transport " +
+                             ToString(config.transport) + ")");
+  impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  impl_->subscriber = impl_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (impl_->publisher == nullptr || impl_->subscriber == nullptr)
+    throw std::runtime_error("DDS: cannot create publisher/subscriber on domain " +
+                             std::to_string(config.domain_id));
+}
+
+FastDdsTransport::~FastDdsTransport() {
+  if (impl_->live_endpoints.load() != 0)
+    std::fprintf(stderr,
+                 "tonus::dds::FastDdsTransport destroyed with %d live endpoints: destroy "
+                 "publishers/subscribers first\n",
+                 impl_->live_endpoints.load());
+  if (impl_->participant != nullptr) {
+    impl_->participant->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
+  }
+}
+
+const DdsConfig& FastDdsTransport::config() const { return impl_->config; }
+
+#define TONUS_DDS_DEFINE_FAST_FACTORY(T)                                          \
+  std::unique_ptr<Publisher<msg::T>> FastDdsTransport::DoCreatePublisher(         \
+      const msg::T*, const EndpointOptions& o) {                                  \
+    return std::make_unique<FastPublisher<msg::T>>(impl_.get(), o);               \
+  }                                                                               \
+  std::unique_ptr<Subscriber<msg::T>> FastDdsTransport::DoCreateSubscriber(       \
+      const msg::T*, const EndpointOptions& o) {                                  \
+    return std::make_unique<FastSubscriber<msg::T>>(impl_.get(), o, &activity()); \
+  }
+TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DEFINE_FAST_FACTORY)
+
+}  // namespace tonus::dds

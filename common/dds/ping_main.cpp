@@ -1,0 +1,65 @@
+// tonus-dds-ping: one-hop round-trip latency of the middleware layer on one host.
+//   tonus-dds-ping [--samples 2000] [--period-ms 1] [--participant-profile tonus_participant_shm]
+// starts its own pong peer (this binary with --role pong) and prints p50/p99 in microseconds.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <climits>
+#include <csignal>
+#include <cstdio>
+
+#include "dds/ping.hpp"
+#include "dds/transport.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
+
+std::string SelfPath(const char* argv0) {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n > 0) return std::string(buf, static_cast<std::size_t>(n));
+  return argv0;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"tonus-dds-ping: one-hop DDS round-trip latency (p50/p99, microseconds)"};
+  tonus::dds::PingOptions o;
+  o.dds.domain_id = 47;
+  o.dds.profiles_xml = TONUS_DEFAULT_PROFILES;
+  o.dds.participant_profile = tonus::dds::kParticipantShm;
+  std::string role = "both", transport = "profile";
+  app.add_option("--role", role, "both (spawn a pong child), ping or pong")
+      ->check(CLI::IsMember({"both", "ping", "pong"}));
+  app.add_option("--domain", o.dds.domain_id, "DDS domain id");
+  app.add_option("--profiles", o.dds.profiles_xml, "QoS profiles XML");
+  app.add_option("--participant-profile", o.dds.participant_profile,
+                 "participant profile (transport): tonus_participant_shm, "
+                 "tonus_participant_udp_localhost, ...");
+  app.add_option("--transport", transport, "override: profile, shm, udp, both");
+  app.add_option("--profile", o.profile, "QoS profile of the ping/pong topics");
+  app.add_option("--samples", o.samples, "measured round trips");
+  app.add_option("--warmup", o.warmup, "discarded round trips first");
+  app.add_option("--period-ms", o.period_ms, "ms between pings (0 = back to back)");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    o.dds.transport = tonus::dds::ParseTransportKind(transport);
+    if (role == "pong") {
+      std::signal(SIGTERM, OnSignal);
+      std::signal(SIGINT, OnSignal);
+      tonus::dds::RunPong(o, g_stop);
+      return 0;
+    }
+    const tonus::dds::PingResult r = role == "ping"
+                                         ? tonus::dds::RunPing(o)
+                                         : tonus::dds::RunPingWithPongProcess(o, SelfPath(argv[0]));
+    std::printf("tonus-dds-ping: participant %s, profile %s, %s\n",
+                o.dds.participant_profile.c_str(), o.profile.c_str(), r.Summary().c_str());
+    return r.received > 0 ? 0 : 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tonus-dds-ping: %s\n", e.what());
+    return 2;
+  }
+}

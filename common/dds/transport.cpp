@@ -1,0 +1,56 @@
+#include "dds/transport.hpp"
+
+#include <chrono>
+
+namespace tonus::dds {
+
+const char* ToString(StatusKind kind) {
+  switch (kind) {
+    case StatusKind::kDeadlineMissed:
+      return "deadline_missed";
+    case StatusKind::kLivelinessLost:
+      return "liveliness_lost";
+    case StatusKind::kLivelinessRegained:
+      return "liveliness_regained";
+    case StatusKind::kMatched:
+      return "matched";
+    case StatusKind::kUnmatched:
+      return "unmatched";
+    case StatusKind::kSampleLost:
+      return "sample_lost";
+    case StatusKind::kIncompatibleQos:
+      return "incompatible_qos";
+    case StatusKind::kOfferedDeadlineMissed:
+      return "offered_deadline_missed";
+    case StatusKind::kWriterLivelinessLost:
+      return "writer_liveliness_lost";
+    case StatusKind::kQueueOverflow:
+      return "queue_overflow";
+  }
+  return "?";
+}
+
+int64_t SteadyNowNs() noexcept {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+int64_t SystemNowNs() noexcept {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+void Transport::PostEvent(StatusKind kind, std::string_view topic, int32_t total_count,
+                          int32_t current_count) noexcept {
+  StatusEvent e;
+  e.kind = kind;
+  e.topic.Set(topic);
+  e.total_count = total_count;
+  e.current_count = current_count;
+  e.steady_ns = SteadyNowNs();
+  events_.Push(e);
+}
+
+}  // namespace tonus::dds

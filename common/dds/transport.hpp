@@ -1,0 +1,346 @@
+// The middleware layer seen by the services' nodes: typed publishers and subscribers over the
+// PLAIN message structs of common/messages, created by a Transport. Implementations:
+//   FastDdsTransport   (dds/fastdds_transport.hpp)   live, one DomainParticipant per process;
+//   InMemoryTransport  (dds/in_memory_transport.hpp) in-process, for unit tests of nodes.
+// Nodes never see Fast DDS types. Threading model: the middleware's threads only copy a sample
+// into the subscriber's bounded queue (never blocking, never throwing) and notify the
+// transport's Activity; the node's one worker thread waits on activity() and takes/drains.
+// Deadline-missed and liveliness events reach the worker the same way (events()).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "dds/bounded_queue.hpp"
+#include "dds/cdr.hpp"
+#include "messages/messages.hpp"
+#include "messages/topics.hpp"
+
+namespace tonus::dds {
+
+// QoS profile names in deploy/qos/tonus_profiles.xml (each names a data_writer AND a data_reader
+// profile). docs/dds.md explains every value.
+inline constexpr char kProfileSensorEmg[] = "tonus_sensor_emg";
+inline constexpr char kProfileSensorImu[] = "tonus_sensor_imu";
+inline constexpr char kProfileSensorRobot[] = "tonus_sensor_robot";
+inline constexpr char kProfileEstimate[] = "tonus_estimate";
+inline constexpr char kProfileCommand[] = "tonus_command";
+inline constexpr char kProfileCalibration[] = "tonus_calibration";
+inline constexpr char kProfileReplayLossless[] = "tonus_replay_lossless";
+inline constexpr char kParticipantShm[] = "tonus_participant_shm";
+inline constexpr char kParticipantUdp[] = "tonus_participant_udp";
+inline constexpr char kParticipantUdpLocalhost[] = "tonus_participant_udp_localhost";
+inline constexpr char kParticipantBoth[] = "tonus_participant_shm_udp";
+
+// The QoS profile a topic uses in live operation.
+template <class Msg>
+constexpr const char* DefaultProfile();
+template <>
+constexpr const char* DefaultProfile<msg::EmgSample>() {
+  return kProfileSensorEmg;
+}
+template <>
+constexpr const char* DefaultProfile<msg::ImuSample>() {
+  return kProfileSensorImu;
+}
+template <>
+constexpr const char* DefaultProfile<msg::RobotState>() {
+  return kProfileSensorRobot;
+}
+template <>
+constexpr const char* DefaultProfile<msg::ArmPosture>() {
+  return kProfileEstimate;
+}
+template <>
+constexpr const char* DefaultProfile<msg::Coactivation>() {
+  return kProfileEstimate;
+}
+template <>
+constexpr const char* DefaultProfile<msg::ArmStiffness>() {
+  return kProfileEstimate;
+}
+template <>
+constexpr const char* DefaultProfile<msg::ArmImpedance>() {
+  return kProfileEstimate;
+}
+template <>
+constexpr const char* DefaultProfile<msg::AdmittanceCommand>() {
+  return kProfileCommand;
+}
+template <>
+constexpr const char* DefaultProfile<msg::Calibration>() {
+  return kProfileCalibration;
+}
+
+// Middleware status changes surfaced to the worker (the retuner's fail-safe needs the first two).
+enum class StatusKind : uint8_t {
+  kDeadlineMissed = 0,         // reader: no sample within the profile's deadline period
+  kLivelinessLost = 1,         // reader: a matched writer stopped asserting liveliness (dead)
+  kLivelinessRegained = 2,     // reader: a writer became alive (again)
+  kMatched = 3,                // reader or writer: a peer matched
+  kUnmatched = 4,              // reader or writer: a peer went away
+  kSampleLost = 5,             // reader: DDS reports samples lost on the wire
+  kIncompatibleQos = 6,        // reader or writer: a peer on the topic has incompatible QoS
+  kOfferedDeadlineMissed = 7,  // writer: did not write within its deadline period
+  kWriterLivelinessLost = 8,   // writer: failed to assert its own liveliness
+  kQueueOverflow = 9,          // reader: the bounded queue dropped a sample (first of a burst)
+};
+const char* ToString(StatusKind kind);
+
+struct StatusEvent {
+  StatusKind kind = StatusKind::kMatched;
+  msg::BoundedString<95> topic;  // topic name
+  int32_t total_count = 0;       // cumulative count of this status (DDS semantics)
+  int32_t current_count = 0;     // alive writers (liveliness) / matched peers (matching)
+  int64_t steady_ns = 0;         // ns, std::chrono::steady_clock when surfaced
+};
+
+// Snapshot of a subscriber's counters.
+struct SubscriberStatus {
+  uint64_t received = 0;         // samples copied into the queue
+  uint64_t dropped = 0;          // samples dropped by the bounded queue
+  int32_t matched_writers = 0;   // currently matched writers
+  int32_t alive_writers = 0;     // currently alive writers (liveliness)
+  int32_t deadline_missed = 0;   // cumulative deadline-missed count
+  int32_t liveliness_lost = 0;   // cumulative count of writers that went not-alive
+  uint64_t listener_errors = 0;  // exceptions caught in middleware callbacks (should stay 0)
+};
+
+// One serialized sample handed to a Recorder: what rosbag2 stores (CDR with its 4-byte
+// encapsulation header, XCDR1 little endian).
+struct RecordedSample {
+  enum class Direction : uint8_t { kPublished = 0, kTaken = 1 };
+  std::string_view topic;     // e.g. "rt/tonus/arm/stiffness"
+  std::string_view dds_type;  // e.g. "tonus::msg::dds_::ArmStiffness_"
+  std::string_view ros_type;  // e.g. "tonus/msg/ArmStiffness" (rosbag2 metadata type)
+  std::string_view profile;   // QoS profile name of the endpoint
+  const uint8_t* cdr = nullptr;
+  std::size_t cdr_size = 0;  // bytes, including the encapsulation header
+  int64_t stamp_ns = 0;      // ns, the message's stamp_ns (sensor time)
+  int64_t log_time_ns = 0;   // ns since the Unix epoch (system clock) when tapped
+  Direction direction = Direction::kPublished;
+};
+
+// Sink of serialized samples (e.g. a rosbag2 writer in another library). Called on the
+// publishing thread (Publish) or on the worker thread (Take/Drain), never on a middleware
+// thread. Must not throw.
+class Recorder {
+ public:
+  virtual ~Recorder() = default;
+  virtual void Record(const RecordedSample& sample) noexcept = 0;
+};
+
+struct EndpointOptions {
+  std::string topic;                          // empty = MessageTraits<Msg>::kTopic
+  std::string profile;                        // QoS profile name; empty = DefaultProfile<Msg>()
+  std::size_t queue_capacity = 256;           // subscriber queue, samples
+  Overflow overflow = Overflow::kDropOldest;  // what a full subscriber queue drops
+};
+
+// Serialization tap shared by publishers and subscribers when a Recorder is set.
+class RecordTap {
+ public:
+  template <class Msg>
+  void Tap(Recorder* recorder, const Msg& m, std::string_view topic, std::string_view profile,
+           RecordedSample::Direction direction) noexcept;
+
+ private:
+  std::mutex mutex_;
+  std::vector<uint8_t> buffer_;
+};
+
+template <class Msg>
+class Publisher {
+ public:
+  virtual ~Publisher() = default;
+  // Publishes one sample; false when the middleware refused it (e.g. a reliable keep-all
+  // history stayed full for the profile's max_blocking_time). Never throws.
+  bool Publish(const Msg& m) noexcept {
+    const bool ok = DoPublish(m);
+    if (ok) {
+      if (Recorder* r = recorder_.load(std::memory_order_acquire); r != nullptr)
+        tap_.Tap(r, m, topic_, profile_, RecordedSample::Direction::kPublished);
+    }
+    return ok;
+  }
+  // Currently matched readers.
+  virtual int32_t matched() const = 0;
+  // Reliable profiles: blocks until every matched reader acknowledged every sample written so
+  // far, or timeout; true when all were acknowledged. Call before exiting (e.g. end of a replay):
+  // samples still in the writer's history are lost when the writer goes away.
+  virtual bool WaitForAcknowledgments(std::chrono::nanoseconds timeout) = 0;
+  const std::string& topic() const { return topic_; }
+  const std::string& profile() const { return profile_; }
+  void set_recorder(Recorder* r) { recorder_.store(r, std::memory_order_release); }
+
+ protected:
+  Publisher(std::string topic, std::string profile)
+      : topic_(std::move(topic)), profile_(std::move(profile)) {}
+  virtual bool DoPublish(const Msg& m) noexcept = 0;
+
+ private:
+  std::string topic_, profile_;
+  std::atomic<Recorder*> recorder_{nullptr};
+  RecordTap tap_;
+};
+
+template <class Msg>
+class Subscriber {
+ public:
+  virtual ~Subscriber() = default;
+
+  // Takes the oldest queued sample; false when none. Worker thread.
+  bool Take(Msg* out) {
+    if (!queue_.TryPop(out)) {
+      if (queue_.overflow() != Overflow::kBackpressure) return false;
+      Refill();  // samples left in the middleware's history while the queue was full
+      if (!queue_.TryPop(out)) return false;
+    } else if (queue_.overflow() == Overflow::kBackpressure) {
+      Refill();
+    }
+    if (Recorder* r = recorder_.load(std::memory_order_acquire); r != nullptr)
+      tap_.Tap(r, *out, topic_, profile_, RecordedSample::Direction::kTaken);
+    return true;
+  }
+  // Calls fn(const Msg&) for up to max queued samples on the calling (worker) thread; returns
+  // how many.
+  template <class Fn>
+  std::size_t Drain(Fn&& fn, std::size_t max = std::numeric_limits<std::size_t>::max()) {
+    std::size_t n = 0;
+    Msg m;
+    while (n < max && Take(&m)) {
+      fn(static_cast<const Msg&>(m));
+      ++n;
+    }
+    return n;
+  }
+  SubscriberStatus status() const {
+    SubscriberStatus s;
+    s.received = queue_.pushed();
+    s.dropped = queue_.dropped();
+    s.matched_writers = matched_writers_.load();
+    s.alive_writers = alive_writers_.load();
+    s.deadline_missed = deadline_missed_.load();
+    s.liveliness_lost = liveliness_lost_.load();
+    s.listener_errors = listener_errors_.load();
+    return s;
+  }
+  const std::string& topic() const { return topic_; }
+  const std::string& profile() const { return profile_; }
+  void set_recorder(Recorder* r) { recorder_.store(r, std::memory_order_release); }
+
+ protected:
+  Subscriber(std::string topic, std::string profile, std::size_t capacity, Overflow overflow,
+             Activity* activity)
+      : topic_(std::move(topic)),
+        profile_(std::move(profile)),
+        queue_(capacity, overflow, activity) {}
+  // Called by implementations on a middleware thread: copies, never blocks, never throws.
+  // Returns false when the queue dropped a sample.
+  bool Deliver(const Msg& m) noexcept { return queue_.Push(m); }
+  bool QueueFull() const { return queue_.full(); }
+  // Overflow::kBackpressure: move samples that the middleware still holds into the queue while
+  // it has room (called on the worker thread from Take).
+  virtual void Refill() noexcept {}
+
+  std::atomic<int32_t> matched_writers_{0};
+  std::atomic<int32_t> alive_writers_{0};
+  std::atomic<int32_t> deadline_missed_{0};
+  std::atomic<int32_t> liveliness_lost_{0};
+  std::atomic<uint64_t> listener_errors_{0};
+
+ private:
+  std::string topic_, profile_;
+  BoundedQueue<Msg> queue_;
+  std::atomic<Recorder*> recorder_{nullptr};
+  RecordTap tap_;
+};
+
+// Creates typed endpoints. One per process (FastDdsTransport owns the DomainParticipant).
+class Transport {
+ public:
+  static constexpr std::size_t kEventCapacity = 1024;
+  Transport() : events_(kEventCapacity, Overflow::kDropOldest, &activity_) {}
+  virtual ~Transport() = default;
+  Transport(const Transport&) = delete;
+  Transport& operator=(const Transport&) = delete;
+
+  // Throws std::runtime_error naming topic and profile when the middleware cannot create it.
+  template <class Msg>
+  std::unique_ptr<Publisher<Msg>> CreatePublisher(EndpointOptions options = {}) {
+    Complete<Msg>(&options);
+    auto p = DoCreatePublisher(static_cast<const Msg*>(nullptr), options);
+    p->set_recorder(recorder_);
+    return p;
+  }
+  template <class Msg>
+  std::unique_ptr<Subscriber<Msg>> CreateSubscriber(EndpointOptions options = {}) {
+    Complete<Msg>(&options);
+    auto s = DoCreateSubscriber(static_cast<const Msg*>(nullptr), options);
+    s->set_recorder(recorder_);
+    return s;
+  }
+
+  // Status events of every endpoint of this transport, for the worker.
+  BoundedQueue<StatusEvent>& events() { return events_; }
+  // Notified whenever a sample or an event arrives on any endpoint of this transport.
+  Activity& activity() { return activity_; }
+  // Endpoints created AFTER this call hand their samples to recorder (not owned; nullptr = off).
+  void set_recorder(Recorder* recorder) { recorder_ = recorder; }
+
+  // Pushes an event (implementations, and tests of nodes through InMemoryTransport).
+  void PostEvent(StatusKind kind, std::string_view topic, int32_t total_count,
+                 int32_t current_count) noexcept;
+
+ protected:
+#define TONUS_DDS_DECLARE_FACTORY(T)                                                        \
+  virtual std::unique_ptr<Publisher<msg::T>> DoCreatePublisher(const msg::T*,               \
+                                                               const EndpointOptions&) = 0; \
+  virtual std::unique_ptr<Subscriber<msg::T>> DoCreateSubscriber(const msg::T*,             \
+                                                                 const EndpointOptions&) = 0;
+  TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DECLARE_FACTORY)
+#undef TONUS_DDS_DECLARE_FACTORY
+
+ private:
+  template <class Msg>
+  static void Complete(EndpointOptions* o) {
+    if (o->topic.empty()) o->topic = std::string(msg::MessageTraits<Msg>::kTopic);
+    if (o->profile.empty()) o->profile = DefaultProfile<Msg>();
+  }
+  Activity activity_;
+  BoundedQueue<StatusEvent> events_;
+  Recorder* recorder_ = nullptr;
+};
+
+int64_t SteadyNowNs() noexcept;
+int64_t SystemNowNs() noexcept;
+
+template <class Msg>
+void RecordTap::Tap(Recorder* recorder, const Msg& m, std::string_view topic,
+                    std::string_view profile, RecordedSample::Direction direction) noexcept {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (buffer_.size() < MaxSerializedSize<Msg>()) buffer_.resize(MaxSerializedSize<Msg>());
+  const std::size_t n = SerializeInto(m, buffer_.data(), buffer_.size());
+  if (n == 0) return;
+  RecordedSample s;
+  s.topic = topic;
+  s.dds_type = msg::MessageTraits<Msg>::kDdsType;
+  s.ros_type = msg::MessageTraits<Msg>::kRosType;
+  s.profile = profile;
+  s.cdr = buffer_.data();
+  s.cdr_size = n;
+  s.stamp_ns = m.stamp_ns;
+  s.log_time_ns = SystemNowNs();
+  s.direction = direction;
+  recorder->Record(s);
+}
+
+}  // namespace tonus::dds

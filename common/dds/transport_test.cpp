@@ -1,0 +1,310 @@
+// Bounded queue, configuration, the in-memory transport and the recorder tap; and the live
+// Fast DDS transport in one process: every profile of the XML file loads, every type flows.
+#include "dds/transport.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "dds/bounded_queue.hpp"
+#include "dds/config.hpp"
+#include "dds/fastdds_transport.hpp"
+#include "dds/in_memory_transport.hpp"
+#include "dds/test_messages.hpp"
+
+namespace tonus::dds {
+namespace {
+
+const std::string kProfiles = std::string(TONUS_SOURCE_DIR) + "/deploy/qos/tonus_profiles.xml";
+
+TEST(BoundedQueue, DropOldestKeepsNewestAndCounts) {
+  BoundedQueue<int> q(3);
+  for (int i = 0; i < 5; ++i) q.Push(i);
+  EXPECT_EQ(q.dropped(), 2u);
+  EXPECT_EQ(q.pushed(), 5u);
+  int v = -1;
+  std::vector<int> got;
+  while (q.TryPop(&v)) got.push_back(v);
+  EXPECT_EQ(got, (std::vector<int>{2, 3, 4}));
+}
+
+TEST(BoundedQueue, DropNewestKeepsQueued) {
+  BoundedQueue<int> q(2, Overflow::kDropNewest);
+  EXPECT_TRUE(q.Push(1));
+  EXPECT_TRUE(q.Push(2));
+  EXPECT_FALSE(q.Push(3));
+  int v = 0;
+  ASSERT_TRUE(q.TryPop(&v));
+  EXPECT_EQ(v, 1);
+  EXPECT_EQ(q.dropped(), 1u);
+}
+
+TEST(BoundedQueue, ProducersAndConsumerLoseNothingBelowCapacityOrCountTheRest) {
+  BoundedQueue<uint64_t> q(64);
+  constexpr int kPerThread = 20000;
+  std::vector<std::thread> producers;
+  for (int t = 0; t < 3; ++t)
+    producers.emplace_back([&q, t] {
+      for (int i = 0; i < kPerThread; ++i) q.Push(static_cast<uint64_t>(t) * kPerThread + i);
+    });
+  uint64_t popped = 0, v = 0;
+  std::vector<int64_t> last(3, -1);
+  bool ordered = true;
+  auto pop_all = [&] {
+    while (q.TryPop(&v)) {
+      ++popped;
+      const int t = static_cast<int>(v / kPerThread);
+      const int64_t i = static_cast<int64_t>(v % kPerThread);
+      if (i <= last[t]) ordered = false;  // per-producer FIFO order
+      last[t] = i;
+    }
+  };
+  for (auto& p : producers) {
+    while (p.joinable()) {
+      pop_all();
+      p.join();
+    }
+  }
+  pop_all();
+  EXPECT_TRUE(ordered);
+  EXPECT_EQ(popped + q.dropped(), 3u * kPerThread);
+}
+
+TEST(BoundedQueue, ZeroCapacityThrows) {
+  EXPECT_THROW(BoundedQueue<int>(0), std::invalid_argument);
+}
+
+TEST(DdsConfig, ValidatesEveryField) {
+  DdsConfig c;
+  std::string why;
+  EXPECT_TRUE(c.IsValid(&why)) << why;
+  c.domain_id = 233;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("dds.domain_id = 233"), std::string::npos) << why;
+  c = DdsConfig();
+  c.interface_whitelist = {"10.0.0.300"};
+  c.transport = TransportKind::kUdp;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("10.0.0.300"), std::string::npos) << why;
+  c.interface_whitelist = {"10.0.0.3"};
+  EXPECT_TRUE(c.IsValid(&why)) << why;
+  c.transport = TransportKind::kShm;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("transport = shm"), std::string::npos) << why;
+  c = DdsConfig();
+  c.flow_period_ms = 0;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("flow_period_ms"), std::string::npos);
+}
+
+TEST(DdsConfig, EnvironmentOverrides) {
+  DdsConfig c;
+  setenv("TONUS_DOMAIN_ID", "17", 1);
+  setenv("TONUS_DDS_TRANSPORT", "udp", 1);
+  ApplyEnvironment(&c);
+  EXPECT_EQ(c.domain_id, 17);
+  EXPECT_EQ(c.transport, TransportKind::kUdp);
+  setenv("TONUS_DOMAIN_ID", "17x", 1);
+  EXPECT_THROW(ApplyEnvironment(&c), std::invalid_argument);
+  unsetenv("TONUS_DOMAIN_ID");
+  unsetenv("TONUS_DDS_TRANSPORT");
+  EXPECT_THROW(ParseTransportKind("tcp"), std::invalid_argument);
+}
+
+class CollectingRecorder : public Recorder {
+ public:
+  void Record(const RecordedSample& s) noexcept override {
+    topics.emplace_back(s.topic);
+    types.emplace_back(s.dds_type);
+    bytes.emplace_back(s.cdr, s.cdr + s.cdr_size);
+    stamps.push_back(s.stamp_ns);
+    directions.push_back(s.direction);
+  }
+  std::vector<std::string> topics, types;
+  std::vector<std::vector<uint8_t>> bytes;
+  std::vector<int64_t> stamps;
+  std::vector<RecordedSample::Direction> directions;
+};
+
+TEST(InMemoryTransport, DeliversByTopicAndTypeThroughTheQueue) {
+  InMemoryTransport t;
+  auto pub = t.CreatePublisher<msg::ArmStiffness>();
+  auto sub = t.CreateSubscriber<msg::ArmStiffness>();
+  EndpointOptions other;
+  other.topic = "rt/tonus/other";
+  auto sub_other = t.CreateSubscriber<msg::ArmStiffness>(other);
+  auto sub_wrong_type = t.CreateSubscriber<msg::ArmImpedance>(
+      EndpointOptions{std::string(msg::kTopicStiffness), "", 8, Overflow::kDropOldest});
+  EXPECT_EQ(pub->topic(), "rt/tonus/arm/stiffness");
+  EXPECT_EQ(pub->profile(), kProfileEstimate);
+  EXPECT_EQ(pub->matched(), 1);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(pub->Publish(testing_msgs::StiffnessSample(i)));
+  EXPECT_TRUE(t.activity().WaitFor(std::chrono::milliseconds(0)));
+  std::vector<msg::ArmStiffness> got;
+  EXPECT_EQ(sub->Drain([&](const msg::ArmStiffness& m) { got.push_back(m); }), 3u);
+  ASSERT_EQ(got.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(got[i], testing_msgs::StiffnessSample(i));
+  msg::ArmStiffness s;
+  EXPECT_FALSE(sub_other->Take(&s));
+  msg::ArmImpedance imp;
+  EXPECT_FALSE(sub_wrong_type->Take(&imp));
+}
+
+TEST(InMemoryTransport, OverflowIsCountedAndSignalled) {
+  InMemoryTransport t;
+  EndpointOptions o;
+  o.queue_capacity = 4;
+  auto sub = t.CreateSubscriber<msg::EmgSample>(o);
+  auto pub = t.CreatePublisher<msg::EmgSample>();
+  msg::EmgSample e;
+  for (uint32_t i = 0; i < 10; ++i) {
+    e.seq = i;
+    pub->Publish(e);
+  }
+  EXPECT_EQ(sub->status().dropped, 6u);
+  EXPECT_EQ(sub->status().received, 10u);
+  ASSERT_TRUE(sub->Take(&e));
+  EXPECT_EQ(e.seq, 6u);  // oldest kept
+  StatusEvent ev;
+  ASSERT_TRUE(t.events().TryPop(&ev));
+  EXPECT_EQ(ev.kind, StatusKind::kQueueOverflow);
+  EXPECT_FALSE(t.events().TryPop(&ev));  // one event per subscriber, not one per drop
+}
+
+TEST(InMemoryTransport, InjectedStatusReachesSubscriberAndEvents) {
+  InMemoryTransport t;
+  auto sub = t.CreateSubscriber<msg::ArmImpedance>();
+  t.InjectStatus(msg::kTopicImpedance, StatusKind::kLivelinessRegained);
+  t.InjectStatus(msg::kTopicImpedance, StatusKind::kDeadlineMissed);
+  t.InjectStatus(msg::kTopicImpedance, StatusKind::kLivelinessLost);
+  EXPECT_EQ(sub->status().deadline_missed, 1);
+  EXPECT_EQ(sub->status().liveliness_lost, 1);
+  EXPECT_EQ(sub->status().alive_writers, 0);
+  std::vector<StatusKind> kinds;
+  StatusEvent ev;
+  while (t.events().TryPop(&ev)) {
+    EXPECT_EQ(ev.topic.View(), msg::kTopicImpedance);
+    kinds.push_back(ev.kind);
+  }
+  EXPECT_EQ(kinds,
+            (std::vector<StatusKind>{StatusKind::kLivelinessRegained, StatusKind::kDeadlineMissed,
+                                     StatusKind::kLivelinessLost}));
+}
+
+TEST(InMemoryTransport, SubscriberMayOutliveTransport) {
+  std::unique_ptr<Subscriber<msg::Coactivation>> sub;
+  {
+    InMemoryTransport t;
+    sub = t.CreateSubscriber<msg::Coactivation>();
+  }
+  msg::Coactivation c;
+  EXPECT_FALSE(sub->Take(&c));
+}
+
+TEST(Recorder, TapsPublishedAndTakenSamplesAsCdr) {
+  InMemoryTransport t;
+  CollectingRecorder rec;
+  t.set_recorder(&rec);
+  auto pub = t.CreatePublisher<msg::Calibration>();
+  auto sub = t.CreateSubscriber<msg::Calibration>();
+  std::mt19937_64 rng(12345);
+  msg::Calibration cal;
+  testing_msgs::Randomize(&cal, rng);
+  pub->Publish(cal);
+  msg::Calibration got;
+  ASSERT_TRUE(sub->Take(&got));
+  ASSERT_EQ(rec.bytes.size(), 2u);
+  EXPECT_EQ(rec.directions[0], RecordedSample::Direction::kPublished);
+  EXPECT_EQ(rec.directions[1], RecordedSample::Direction::kTaken);
+  EXPECT_EQ(rec.topics[0], "rt/tonus/calibration");
+  EXPECT_EQ(rec.types[0], "tonus::msg::dds_::Calibration_");
+  EXPECT_EQ(rec.stamps[0], cal.stamp_ns);
+  EXPECT_EQ(rec.bytes[0], rec.bytes[1]);
+  EXPECT_EQ(rec.bytes[0], Serialize(cal));
+  msg::Calibration back;
+  std::string why;
+  ASSERT_TRUE(Deserialize(rec.bytes[0].data(), rec.bytes[0].size(), &back, &why)) << why;
+  EXPECT_EQ(back, cal);
+}
+
+// One process, one participant: Fast DDS delivers intra-process. This checks that every profile
+// of the XML file loads (writer and reader), every generated type registers and converts.
+template <class Msg>
+void ExpectLiveRoundTrip(FastDdsTransport& t, std::mt19937_64& rng, const std::string& profile) {
+  EndpointOptions o;
+  o.profile = profile;
+  o.topic = std::string(msg::MessageTraits<Msg>::kTopic) + "_" + profile;
+  auto sub = t.CreateSubscriber<Msg>(o);
+  auto pub = t.CreatePublisher<Msg>(o);
+  for (int i = 0; i < 200 && pub->matched() < 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GE(pub->matched(), 1) << o.topic;
+  Msg in, out;
+  testing_msgs::Randomize(&in, rng);
+  bool got = false;
+  // Best-effort profiles may drop the very first sample during matching: resend until seen.
+  for (int attempt = 0; attempt < 50 && !got; ++attempt) {
+    ASSERT_TRUE(pub->Publish(in)) << o.topic;
+    for (int i = 0; i < 20 && !got; ++i) {
+      got = sub->Take(&out);
+      if (!got) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  ASSERT_TRUE(got) << o.topic << " profile " << profile;
+  EXPECT_TRUE(in == out) << o.topic;
+}
+
+TEST(FastDdsTransport, EveryProfileAndTypeInOneProcess) {
+  DdsConfig c;
+  c.domain_id = 41;
+  c.profiles_xml = kProfiles;
+  c.participant_profile = kParticipantShm;
+  FastDdsTransport t(c);
+  std::mt19937_64 rng(12345);
+#define TONUS_LIVE(T) ExpectLiveRoundTrip<msg::T>(t, rng, DefaultProfile<msg::T>());
+  TONUS_MSG_FOR_EACH_TYPE(TONUS_LIVE)
+#undef TONUS_LIVE
+  ExpectLiveRoundTrip<msg::ArmStiffness>(t, rng, kProfileReplayLossless);
+}
+
+TEST(FastDdsTransport, EveryParticipantProfileCreates) {
+  for (const char* p :
+       {kParticipantShm, kParticipantUdp, kParticipantUdpLocalhost, kParticipantBoth}) {
+    DdsConfig c;
+    c.domain_id = 41;
+    c.profiles_xml = kProfiles;
+    c.participant_profile = p;
+    EXPECT_NO_THROW(FastDdsTransport t(c)) << p;
+  }
+}
+
+TEST(FastDdsTransport, SetupErrorsNameTheCulprit) {
+  DdsConfig c;
+  c.domain_id = 41;
+  c.profiles_xml = kProfiles;
+  c.participant_profile = "no_such_participant";
+  try {
+    FastDdsTransport t(c);
+    FAIL() << "expected a throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_participant"), std::string::npos) << e.what();
+  }
+  c.participant_profile = kParticipantShm;
+  FastDdsTransport t(c);
+  EndpointOptions o;
+  o.profile = "no_such_profile";
+  try {
+    auto p = t.CreatePublisher<msg::EmgSample>(o);
+    FAIL() << "expected a throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_profile"), std::string::npos) << e.what();
+  }
+  c.profiles_xml = "/nonexistent/profiles.xml";
+  EXPECT_THROW(FastDdsTransport t2(c), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace tonus::dds
