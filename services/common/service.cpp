@@ -1,0 +1,137 @@
+#include "services/common/service.hpp"
+
+#include <signal.h>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+
+#include "dds/fastdds_transport.hpp"
+
+#ifndef TONUS_SOURCE_DIR
+#define TONUS_SOURCE_DIR "."
+#endif
+
+namespace tonus::service {
+namespace {
+
+std::atomic<bool> g_shutdown{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "signal handler needs a lock-free flag");
+
+extern "C" void OnSignal(int) { g_shutdown.store(true, std::memory_order_relaxed); }
+
+void InstallSignalHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+}
+
+bool Exists(const std::string& path) { return std::ifstream(path).good(); }
+
+}  // namespace
+
+std::string DeployDir() { return std::string(TONUS_SOURCE_DIR) + "/deploy"; }
+
+std::string DefaultProfilesPath() {
+  if (const char* env = std::getenv("TONUS_DDS_PROFILES"); env && *env) return env;
+  const std::string tree = DeployDir() + "/qos/tonus_profiles.xml";
+  if (Exists(tree)) return tree;
+  return "/etc/tonus/tonus_profiles.xml";
+}
+
+config::ConfigReader ServiceContext::OpenConfig() const {
+  if (flags_.config_path.empty()) return config::ConfigReader::FromText("{}", name_ + " defaults");
+  return config::ConfigReader::FromFile(flags_.config_path);
+}
+
+dds::DdsConfig ServiceContext::MakeDdsConfig() const {
+  dds::DdsConfig config;
+  config.profiles_xml = DefaultProfilesPath();
+  config.participant_name = "tonus_" + name_;
+  dds::ApplyEnvironment(&config);
+  if (flags_.domain_id >= 0) config.domain_id = flags_.domain_id;
+  if (!flags_.profiles_xml.empty()) config.profiles_xml = flags_.profiles_xml;
+  if (!flags_.participant_profile.empty()) config.participant_profile = flags_.participant_profile;
+  if (flags_.transport != "profile") config.transport = dds::ParseTransportKind(flags_.transport);
+  std::string why;
+  if (!config.IsValid(&why)) throw std::invalid_argument("dds: " + why);
+  return config;
+}
+
+std::unique_ptr<dds::Transport> ServiceContext::MakeTransport() const {
+  const dds::DdsConfig config = MakeDdsConfig();
+  spdlog::info("dds: domain {} participant profile '{}' from {}", config.domain_id,
+               config.participant_profile, config.profiles_xml);
+  return std::make_unique<dds::FastDdsTransport>(config);
+}
+
+int RunService(int argc, char** argv, const std::string& name, const std::string& description,
+               const AddFlags& add_flags, const Run& run) {
+  CLI::App app{description, "tonus-" + name};
+  ServiceFlags flags;
+  app.add_option("--config", flags.config_path, "service configuration YAML (default: built-in)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--domain", flags.domain_id, "DDS domain id (overrides TONUS_DOMAIN_ID)");
+  app.add_option("--profiles", flags.profiles_xml,
+                 "Fast DDS QoS profiles XML (default: " + DefaultProfilesPath() + ")");
+  app.add_option("--participant-profile", flags.participant_profile,
+                 "participant profile: tonus_participant_shm (one host), tonus_participant_udp "
+                 "(across hosts), tonus_participant_shm_udp");
+  app.add_option("--transport", flags.transport, "override the profile's transports")
+      ->check(CLI::IsMember({"profile", "shm", "udp", "both"}))
+      ->capture_default_str();
+  app.add_option("--log-level", flags.log_level, "trace|debug|info|warn|error|off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
+      ->capture_default_str();
+  app.add_option("--log-file", flags.log_file, "also log to this file");
+  if (add_flags) add_flags(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    std::vector<spdlog::sink_ptr> sinks{std::make_shared<spdlog::sinks::stderr_color_sink_mt>()};
+    if (!flags.log_file.empty())
+      sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(flags.log_file));
+    auto logger = std::make_shared<spdlog::logger>(name, sinks.begin(), sinks.end());
+    logger->set_level(spdlog::level::from_str(flags.log_level));
+    logger->flush_on(spdlog::level::info);
+    spdlog::set_default_logger(logger);
+  } catch (const std::exception& e) {
+    std::cerr << "tonus-" << name << ": error: cannot set up logging: " << e.what() << "\n";
+    return 1;
+  }
+  InstallSignalHandlers();
+  const ServiceContext context(name, flags, ShutdownFlag(&g_shutdown));
+  try {
+    const int code = run(context);
+    spdlog::info("stopped (exit {})", code);
+    return code;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    std::cerr << "tonus-" << name << ": error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int64_t SteadyNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+int64_t SystemNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace tonus::service

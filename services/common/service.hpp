@@ -1,0 +1,92 @@
+#pragma once
+// What every Tonus service's main() shares: the standard flags, DDS configuration, logging,
+// SIGINT/SIGTERM handling and error reporting. A service main is then:
+//
+//   int main(int argc, char** argv) {
+//     MyConfig config; std::string calibration;                       // service-specific
+//     return tonus::service::RunService(argc, argv, "stiffness", "what it does",
+//         [&](CLI::App& app) { app.add_option("--calibration", calibration, "..."); },
+//         [&](const tonus::service::ServiceContext& ctx) {
+//           auto reader = ctx.OpenConfig();  // --config YAML, field-naming errors
+//           ...; reader.Finish();
+//           auto transport = ctx.MakeTransport();
+//           MyNode node(config, *transport);
+//           return node.Run(ctx.shutdown());   // returns when SIGINT/SIGTERM arrives
+//         });
+//   }
+//
+// Exit codes: 0 clean shutdown, 1 setup error (bad config, DDS failure: the message names the
+// field or profile), 2 usage error (CLI11), 3 the node's loop ended with an error status.
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "config/yaml_config.hpp"
+#include "dds/config.hpp"
+#include "dds/transport.hpp"
+
+namespace tonus::service {
+
+// Set by SIGINT/SIGTERM (async-signal-safe: a lock-free atomic only).
+class ShutdownFlag {
+ public:
+  bool requested() const { return flag_->load(std::memory_order_relaxed); }
+  void Request() { flag_->store(true, std::memory_order_relaxed); }
+  explicit ShutdownFlag(std::atomic<bool>* flag) : flag_(flag) {}
+
+ private:
+  std::atomic<bool>* flag_;
+};
+
+struct ServiceFlags {
+  std::string config_path;          // --config: the service's YAML (optional: defaults)
+  int domain_id = -1;               // --domain: overrides config/env; -1 = keep
+  std::string profiles_xml;         // --profiles: Fast DDS QoS profiles XML
+  std::string participant_profile;  // --participant-profile (default tonus_participant_shm)
+  std::string transport = "profile";  // --transport profile|shm|udp|both
+  std::string log_level = "info";     // --log-level
+  std::string log_file;               // --log-file (default: stderr only)
+};
+
+class ServiceContext {
+ public:
+  ServiceContext(std::string name, ServiceFlags flags, ShutdownFlag shutdown)
+      : name_(std::move(name)), flags_(std::move(flags)), shutdown_(shutdown) {}
+  const std::string& name() const { return name_; }
+  const ServiceFlags& flags() const { return flags_; }
+  ShutdownFlag shutdown() const { return shutdown_; }
+  // The --config file, or an empty config (all defaults) when none was given.
+  config::ConfigReader OpenConfig() const;
+  // DDS configuration: defaults < environment (TONUS_DOMAIN_ID, ...) < flags.
+  dds::DdsConfig MakeDdsConfig() const;
+  // A live Fast DDS transport from MakeDdsConfig(). Throws naming domain, profile and file.
+  std::unique_ptr<dds::Transport> MakeTransport() const;
+
+ private:
+  std::string name_;
+  ServiceFlags flags_;
+  ShutdownFlag shutdown_;
+};
+
+// The QoS profiles file: $TONUS_DDS_PROFILES, else deploy/qos/tonus_profiles.xml of the source
+// tree this binary was built from, else /etc/tonus/tonus_profiles.xml.
+std::string DefaultProfilesPath();
+// The deploy/ directory of the source tree this binary was built from (for default configs).
+std::string DeployDir();
+
+using AddFlags = std::function<void(CLI::App&)>;
+using Run = std::function<int(const ServiceContext&)>;
+int RunService(int argc, char** argv, const std::string& name, const std::string& description,
+               const AddFlags& add_flags, const Run& run);
+
+// Monotonic and wall clocks as int64 ns (services stamp with the sensor's time, not these,
+// except where a message originates: acquisition, the robot simulator).
+int64_t SteadyNowNs();
+int64_t SystemNowNs();
+
+}  // namespace tonus::service
