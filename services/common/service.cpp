@@ -90,6 +90,8 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
       ->capture_default_str();
   app.add_option("--log-file", flags.log_file, "also log to this file");
+  app.add_flag("--lossless", flags.lossless,
+               "reliable keep-all endpoints with backpressure (as-fast-as-possible replay)");
   if (add_flags) add_flags(app);
   try {
     app.parse(argc, argv);

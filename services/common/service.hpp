@@ -51,6 +51,8 @@ struct ServiceFlags {
   std::string transport = "profile";  // --transport profile|shm|udp|both
   std::string log_level = "info";     // --log-level
   std::string log_file;               // --log-file (default: stderr only)
+  bool lossless = false;  // --lossless: every endpoint on tonus_replay_lossless with
+                          // backpressure, for as-fast-as-possible replay without loss (spec §3)
 };
 
 class ServiceContext {
@@ -66,6 +68,18 @@ class ServiceContext {
   dds::DdsConfig MakeDdsConfig() const;
   // A live Fast DDS transport from MakeDdsConfig(). Throws naming domain, profile and file.
   std::unique_ptr<dds::Transport> MakeTransport() const;
+  // Endpoint options for a topic: the live default profile, or the lossless replay profile with
+  // backpressure under --lossless. Every service creates its endpoints through this.
+  template <class Msg>
+  dds::EndpointOptions Endpoint(std::size_t queue_capacity = 256) const {
+    dds::EndpointOptions options;
+    options.queue_capacity = queue_capacity;
+    if (flags_.lossless) {
+      options.profile = dds::kProfileReplayLossless;
+      options.overflow = dds::Overflow::kBackpressure;
+    }
+    return options;
+  }
 
  private:
   std::string name_;
