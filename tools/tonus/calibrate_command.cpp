@@ -3,6 +3,8 @@
 // the fit report (Ceres solves, per-level gains, in-sample and leave-one-posture-out errors of
 // every estimator, warnings) goes into the calibration's `fit:` mapping and to the terminal.
 
+#include <yaml-cpp/yaml.h>
+
 #include <iostream>
 #include <sstream>
 
@@ -33,6 +35,45 @@ struct CalibrateArgs {
   double ridge = 1.0;
 };
 
+// ARM.yaml: `arm:` mapping (or the same fields at the root) with the calibration file's field
+// names, or `height` [m] and `body_mass` [kg] for the spec §2.2 anthropometry.
+arm::ArmParameters LoadArm(const std::string& path, std::string* source) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  const YAML::Node a = root["arm"] ? root["arm"] : root;
+  auto number = [&](const char* key) {
+    if (!a[key]) throw std::runtime_error(path + ": field 'arm." + std::string(key) + "': missing");
+    try {
+      return a[key].as<double>();
+    } catch (const YAML::Exception&) {
+      throw std::runtime_error(path + ":" + std::to_string(a[key].Mark().line + 1) +
+                               ": field 'arm." + key + "': expected a number");
+    }
+  };
+  arm::ArmParameters arm;
+  if (a["height"] || a["body_mass"]) {
+    arm = arm::ArmParameters::FromAnthropometry(number("height"), number("body_mass"));
+    *source = "spec §2.2 anthropometry for height " + std::to_string(arm.upper_arm_length / 0.186) +
+              " m and the body mass of " + path;
+  } else {
+    arm.upper_arm_length = number("upper_arm_length");
+    arm.forearm_length = number("forearm_length");
+    arm.hand_length = number("hand_length");
+    arm.upper_arm_mass = number("upper_arm_mass");
+    arm.upper_arm_com = number("upper_arm_com");
+    arm.forearm_mass = number("forearm_mass");
+    arm.forearm_com = number("forearm_com");
+    *source = "arm lengths, masses and COMs of " + path;
+  }
+  std::string why;
+  if (!arm.IsValid(&why)) throw std::runtime_error(path + ": " + why);
+  return arm;
+}
+
 int RunCalibrate(const CalibrateArgs& args) {
   fitting::CalibrateInputs in;
   in.trials = fitting::ReadTrials(args.trials);
@@ -43,11 +84,7 @@ int RunCalibrate(const CalibrateArgs& args) {
     in.positions->file = "the built-in thesis layout (= deploy/data/thesis_positions.csv)";
   }
   if (!args.arm.empty()) {
-    // An arm YAML is a calibration-style file with at least the `arm:` mapping; reuse that loader
-    // by accepting any calibration file, or a bare arm file padded with a neutral model.
-    const calibration::CalibrationFile arm_file = calibration::LoadCalibration(args.arm);
-    in.arm = arm_file.model.arm;
-    in.arm_source = "arm: mapping of " + args.arm;
+    in.arm = LoadArm(args.arm, &in.arm_source);
   }
   in.label = args.label;
   fitting::CalibrateOptions options;
@@ -87,8 +124,8 @@ CommandRunner Setup(CLI::App* app) {
                   "thesis layout, = deploy/data/thesis_positions.csv)")
       ->check(CLI::ExistingFile);
   app->add_option("--arm", args->arm,
-                  "YAML with an arm: mapping (calibration format; default: spec §2.2 thesis "
-                  "subject)")
+                  "YAML: arm: {upper_arm_length, ..} as in a calibration, or {height, body_mass} "
+                  "(default: spec §2.2 thesis subject)")
       ->check(CLI::ExistingFile);
   app->add_option("--output", args->output, "calibration YAML to write")->required();
   app->add_option("--report", args->report, "also write the in-sample/LOPO table (Markdown)");

@@ -1,0 +1,5 @@
+add_library(tonus_monitor_node STATIC monitor_node.cpp)
+target_include_directories(tonus_monitor_node PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_options(tonus_monitor_node PRIVATE ${TONUS_WARNINGS})
+target_link_libraries(tonus_monitor_node PUBLIC tonus_service tonus_core)
+tonus_service_executable(NAME monitor SOURCES monitor_main.cpp DEPS tonus_monitor_node)

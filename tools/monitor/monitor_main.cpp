@@ -1,0 +1,32 @@
+// tonus-monitor: subscribes to the estimates and commands like any other DDS application would,
+// writes them to CSV (with arrival times) and prints a summary at the end.
+#include <iostream>
+
+#include "tools/monitor/monitor_node.hpp"
+
+int main(int argc, char** argv) {
+  tonus::monitor::MonitorOptions options;
+  return tonus::service::RunService(
+      argc, argv, "monitor", "tonus-monitor: record and summarise Tonus estimates",
+      [&](CLI::App& app) {
+        app.add_option("--output", options.output_dir, "directory for the CSV files")->required();
+        app.add_option("--duration", options.duration_s, "stop after S seconds (0: never)");
+        app.add_option("--idle-timeout", options.idle_timeout_s,
+                       "stop S seconds after the last message (0: never)");
+        app.add_option("--until-stiffness", options.until_stiffness,
+                       "stop after N arm/stiffness messages");
+        app.add_option("--until-admittance", options.until_admittance,
+                       "stop after N controller/admittance messages");
+      },
+      [&](const tonus::service::ServiceContext& ctx) {
+        auto transport = ctx.MakeTransport();
+        int code = 0;
+        {
+          tonus::monitor::MonitorNode node(options, *transport, ctx);
+          std::cerr << "tonus-monitor: listening, writing " << options.output_dir << "\n";
+          code = node.Run(ctx.shutdown());
+          std::cout << node.Summary() << std::flush;
+        }
+        return code;
+      });
+}

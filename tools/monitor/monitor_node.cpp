@@ -1,0 +1,184 @@
+#include "tools/monitor/monitor_node.hpp"
+
+#include <spdlog/spdlog.h>
+#include <sys/stat.h>
+
+#include <cmath>
+#include <sstream>
+#include <thread>
+
+#include "core/csv.hpp"
+
+namespace tonus::monitor {
+namespace {
+
+using core::FormatDouble;
+
+template <std::size_t N>
+void WriteArray(std::ofstream& out, const std::array<double, N>& values) {
+  for (double v : values) out << ',' << FormatDouble(v);
+}
+
+std::string Columns(const std::string& prefix, const char* const* names, int n) {
+  std::string s;
+  for (int i = 0; i < n; ++i) s += "," + prefix + names[i];
+  return s;
+}
+
+const char* const kMatrixNames[9] = {"xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"};
+
+void Open(std::ofstream* out, const std::string& path, const std::string& header) {
+  out->open(path, std::ios::trunc);
+  if (!*out) throw std::runtime_error("cannot write '" + path + "'");
+  *out << header << '\n';
+}
+
+}  // namespace
+
+MonitorNode::MonitorNode(const MonitorOptions& options, dds::Transport& transport,
+                         const service::ServiceContext& context)
+    : options_(options), transport_(transport) {
+  ::mkdir(options_.output_dir.c_str(), 0755);
+  const std::string dir = options_.output_dir + "/";
+  const std::string stamps = "stamp_ns,source_stamp_ns,arrival_ns";
+  Open(&posture_csv_, dir + "posture.csv",
+       stamps + ",q1,q2,q3,q4,q5,q6,q7,alpha,wx,wy,wz,flags,valid");
+  Open(&coactivation_csv_, dir + "coactivation.csv",
+       stamps + ",p,coc,envelope_biceps,envelope_triceps,level,valid");
+  Open(&stiffness_csv_, dir + "stiffness.csv",
+       stamps + Columns("k", kMatrixNames, 9) + ",c,p,manipulability,method,valid,degraded");
+  Open(&impedance_csv_, dir + "impedance.csv",
+       stamps + Columns("m", kMatrixNames, 9) + Columns("d", kMatrixNames, 9) +
+           Columns("k", kMatrixNames, 9) + ",level,extrapolated,valid");
+  Open(&admittance_csv_, dir + "admittance.csv",
+       stamps + Columns("md", kMatrixNames, 9) + Columns("dd", kMatrixNames, 9) +
+           ",mode,stability_margin,passivity_margin,reason");
+  const std::size_t depth = 4096;
+  posture_ = transport_.CreateSubscriber<msg::ArmPosture>(context.Endpoint<msg::ArmPosture>(depth));
+  coactivation_ =
+      transport_.CreateSubscriber<msg::Coactivation>(context.Endpoint<msg::Coactivation>(depth));
+  stiffness_ =
+      transport_.CreateSubscriber<msg::ArmStiffness>(context.Endpoint<msg::ArmStiffness>(depth));
+  impedance_ =
+      transport_.CreateSubscriber<msg::ArmImpedance>(context.Endpoint<msg::ArmImpedance>(depth));
+  admittance_ = transport_.CreateSubscriber<msg::AdmittanceCommand>(
+      context.Endpoint<msg::AdmittanceCommand>(depth));
+}
+
+void MonitorNode::Drain() {
+  const int64_t now = service::SystemNowNs();
+  auto stamps = [now](std::ofstream& out, const auto& m) {
+    out << m.stamp_ns << ',' << m.source_stamp_ns << ',' << now;
+  };
+  bool any = false;
+  posture_->Drain([&](const msg::ArmPosture& m) {
+    any = true;
+    ++counts_.posture;
+    stamps(posture_csv_, m);
+    for (double q : m.q) posture_csv_ << ',' << FormatDouble(q);
+    posture_csv_ << ',' << FormatDouble(m.alpha);
+    WriteArray(posture_csv_, m.wrist);
+    posture_csv_ << ',' << m.flags << ',' << int(m.valid) << '\n';
+  });
+  coactivation_->Drain([&](const msg::Coactivation& m) {
+    any = true;
+    ++counts_.coactivation;
+    stamps(coactivation_csv_, m);
+    coactivation_csv_ << ',' << FormatDouble(m.p) << ',' << FormatDouble(m.coc) << ','
+                      << FormatDouble(m.envelope_biceps) << ',' << FormatDouble(m.envelope_triceps)
+                      << ',' << int(m.level) << ',' << int(m.valid) << '\n';
+    if (m.valid) stats_["p"].Add(m.p);
+  });
+  stiffness_->Drain([&](const msg::ArmStiffness& m) {
+    any = true;
+    ++counts_.stiffness;
+    stamps(stiffness_csv_, m);
+    WriteArray(stiffness_csv_, m.k);
+    stiffness_csv_ << ',' << FormatDouble(m.c) << ',' << FormatDouble(m.p) << ','
+                   << FormatDouble(m.manipulability) << ',' << int(m.method) << ','
+                   << int(m.valid) << ',' << int(m.degraded) << '\n';
+    if (m.valid) {
+      ++counts_.stiffness_valid;
+      stats_["kxx"].Add(m.k[0]);
+      stats_["kyy"].Add(m.k[4]);
+      stats_["kzz"].Add(m.k[8]);
+      stats_["kxy"].Add(m.k[1]);
+      stats_["c"].Add(m.c);
+    }
+  });
+  impedance_->Drain([&](const msg::ArmImpedance& m) {
+    any = true;
+    ++counts_.impedance;
+    stamps(impedance_csv_, m);
+    WriteArray(impedance_csv_, m.m);
+    WriteArray(impedance_csv_, m.d);
+    WriteArray(impedance_csv_, m.k);
+    impedance_csv_ << ',' << int(m.level) << ',' << int(m.extrapolated) << ',' << int(m.valid)
+                   << '\n';
+    if (m.valid) stats_["D_H trace"].Add(m.d[0] + m.d[4] + m.d[8]);
+  });
+  admittance_->Drain([&](const msg::AdmittanceCommand& m) {
+    any = true;
+    ++counts_.admittance;
+    stamps(admittance_csv_, m);
+    WriteArray(admittance_csv_, m.m_d);
+    WriteArray(admittance_csv_, m.d_d);
+    std::string reason(m.reason.View());
+    for (char& ch : reason)
+      if (ch == ',' || ch == '\n') ch = ';';
+    admittance_csv_ << ',' << int(m.mode) << ',' << FormatDouble(m.stability_margin) << ','
+                    << FormatDouble(m.passivity_margin) << ',' << reason << '\n';
+    if (m.mode == static_cast<uint8_t>(msg::AdmittanceMode::kFallback))
+      ++counts_.admittance_fallback;
+    stats_["D_d xx"].Add(m.d_d[0]);
+    stats_["D_d yy"].Add(m.d_d[4]);
+    stats_["M_d xx"].Add(m.m_d[0]);
+  });
+  if (any) last_arrival_ns_ = service::SteadyNowNs();
+}
+
+int MonitorNode::Run(service::ShutdownFlag shutdown) {
+  const int64_t start = service::SteadyNowNs();
+  while (!shutdown.requested()) {
+    transport_.activity().WaitFor(std::chrono::milliseconds(20));
+    Drain();
+    const int64_t now = service::SteadyNowNs();
+    if (options_.duration_s > 0 && now - start > static_cast<int64_t>(options_.duration_s * 1e9))
+      break;
+    if (options_.idle_timeout_s > 0 && last_arrival_ns_ > 0 &&
+        now - last_arrival_ns_ > static_cast<int64_t>(options_.idle_timeout_s * 1e9))
+      break;
+    if (options_.until_stiffness && counts_.stiffness >= options_.until_stiffness) break;
+    if (options_.until_admittance && counts_.admittance >= options_.until_admittance) break;
+  }
+  Drain();
+  for (auto* out : {&posture_csv_, &coactivation_csv_, &stiffness_csv_, &impedance_csv_,
+                    &admittance_csv_})
+    out->flush();
+  std::ofstream summary(options_.output_dir + "/summary.yaml");
+  summary << "counts:\n  posture: " << counts_.posture << "\n  coactivation: " << counts_.coactivation
+          << "\n  stiffness: " << counts_.stiffness << "\n  stiffness_valid: " << counts_.stiffness_valid
+          << "\n  impedance: " << counts_.impedance << "\n  admittance: " << counts_.admittance
+          << "\n  admittance_fallback: " << counts_.admittance_fallback << "\n";
+  return 0;
+}
+
+std::string MonitorNode::Summary() const {
+  std::ostringstream s;
+  s << "received: posture " << counts_.posture << ", coactivation " << counts_.coactivation
+    << ", stiffness " << counts_.stiffness << " (" << counts_.stiffness_valid << " valid)"
+    << ", impedance " << counts_.impedance << ", admittance " << counts_.admittance << " ("
+    << counts_.admittance_fallback << " fallback)\n";
+  for (const auto& [name, st] : stats_) {
+    if (!st.n) continue;
+    char line[160];
+    std::snprintf(line, sizeof line, "  %-10s min %10.2f  mean %10.2f  max %10.2f  (n = %llu)\n",
+                  name.c_str(), st.min, st.sum / static_cast<double>(st.n), st.max,
+                  static_cast<unsigned long long>(st.n));
+    s << line;
+  }
+  s << "  (stiffness N/m, damping N s/m, inertia kg, p index)\n";
+  return s.str();
+}
+
+}  // namespace tonus::monitor
