@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "damping/builder.hpp"
+#include "core/csv.hpp"
 #include "damping/table.hpp"
 #include "identification/imp_yaml.hpp"
 #include "tools/tonus/command.hpp"
@@ -16,14 +17,30 @@ struct DampingTableArgs {
   std::string output;
   bool synthetic_default = false;
   std::vector<std::string> trials;  // x,y,z,level,IMP.yaml
+  std::string positions;            // posture,x,y[,z] CSV for the synthetic default's grid
 };
+
+std::vector<Eigen::Vector3d> ReadPositions(const std::string& path) {
+  const core::CsvTable table = core::ReadCsv(path, {"x", "y"});
+  const std::size_t x = table.Require("x"), y = table.Require("y");
+  const auto z = table.Find("z");
+  std::vector<Eigen::Vector3d> positions;
+  for (std::size_t row = 0; row < table.rows.size(); ++row) {
+    for (std::size_t col = 0; col < table.header.size(); ++col) table.RequireFinite(row, col);
+    positions.emplace_back(table.rows[row][x], table.rows[row][y], z ? table.rows[row][*z] : 0.0);
+  }
+  if (positions.empty()) throw core::InputError(path, table.header_line, "x", "no positions");
+  return positions;
+}
 
 int Run(const DampingTableArgs& args) {
   if (args.synthetic_default == !args.trials.empty())
     throw std::invalid_argument("give either --synthetic-default or one or more --trial");
   damping::BuildResult result;
   if (args.synthetic_default) {
-    result = damping::WriteDefaultDampingTable(args.output);
+    damping::DefaultTableOptions options;
+    if (!args.positions.empty()) options.positions = ReadPositions(args.positions);
+    result = damping::WriteDefaultDampingTable(args.output, options);
   } else {
     std::vector<damping::IdentifiedTrial> trials;
     for (const auto& spec : args.trials) {
@@ -62,6 +79,10 @@ CommandRunner Setup(CLI::App* app) {
   app->add_option("--output", args->output, "damping table YAML to write")->required();
   app->add_flag("--synthetic-default", args->synthetic_default,
                 "the shipped default: synthetic literature-typical arm, identified by tonus");
+  app->add_option("--positions", args->positions,
+                  "hand positions (posture,x,y[,z] CSV, m) of the synthetic default's grid "
+                  "(default: a 4 x 3 grid in front of the shoulder)")
+      ->check(CLI::ExistingFile);
   app->add_option("--trial", args->trials,
                   "one identified trial: x,y,z,level,IMP.yaml (m, 0 low/1 mid/2 high)");
   return [args] { return Run(*args); };
