@@ -52,7 +52,8 @@ MonitorNode::MonitorNode(const MonitorOptions& options, dds::Transport& transpor
            Columns("k", kMatrixNames, 9) + ",level,extrapolated,valid");
   Open(&admittance_csv_, dir + "admittance.csv",
        stamps + Columns("md", kMatrixNames, 9) + Columns("dd", kMatrixNames, 9) +
-           ",mode,stability_margin,passivity_margin,reason");
+           ",mode,stability_margin,passivity_margin");
+  Open(&reasons_csv_, dir + "admittance_reasons.txt", "# stamp_ns mode reason (on every change)");
   const std::size_t depth = 4096;
   posture_ = transport_.CreateSubscriber<msg::ArmPosture>(context.Endpoint<msg::ArmPosture>(depth));
   coactivation_ =
@@ -123,11 +124,14 @@ void MonitorNode::Drain() {
     stamps(admittance_csv_, m);
     WriteArray(admittance_csv_, m.m_d);
     WriteArray(admittance_csv_, m.d_d);
-    std::string reason(m.reason.View());
-    for (char& ch : reason)
-      if (ch == ',' || ch == '\n') ch = ';';
     admittance_csv_ << ',' << int(m.mode) << ',' << FormatDouble(m.stability_margin) << ','
-                    << FormatDouble(m.passivity_margin) << ',' << reason << '\n';
+                    << FormatDouble(m.passivity_margin) << '\n';
+    const std::string reason(m.reason.View());
+    if (reason != last_reason_ || m.mode != last_mode_) {
+      reasons_csv_ << m.stamp_ns << ' ' << int(m.mode) << ' ' << reason << '\n';
+      last_reason_ = reason;
+      last_mode_ = m.mode;
+    }
     if (m.mode == static_cast<uint8_t>(msg::AdmittanceMode::kFallback))
       ++counts_.admittance_fallback;
     stats_["D_d xx"].Add(m.d_d[0]);
@@ -153,7 +157,7 @@ int MonitorNode::Run(service::ShutdownFlag shutdown) {
   }
   Drain();
   for (auto* out : {&posture_csv_, &coactivation_csv_, &stiffness_csv_, &impedance_csv_,
-                    &admittance_csv_})
+                    &admittance_csv_, &reasons_csv_})
     out->flush();
   std::ofstream summary(options_.output_dir + "/summary.yaml");
   summary << "counts:\n  posture: " << counts_.posture << "\n  coactivation: " << counts_.coactivation

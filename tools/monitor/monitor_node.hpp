@@ -47,6 +47,9 @@ class MonitorNode {
   std::unique_ptr<dds::Subscriber<msg::ArmImpedance>> impedance_;
   std::unique_ptr<dds::Subscriber<msg::AdmittanceCommand>> admittance_;
   std::ofstream posture_csv_, coactivation_csv_, stiffness_csv_, impedance_csv_, admittance_csv_;
+  std::ofstream reasons_csv_;  // mode/reason changes of controller/admittance (text)
+  std::string last_reason_;
+  uint8_t last_mode_ = 255;
   TopicCounts counts_;
   // Running statistics for the summary.
   struct Stat {
