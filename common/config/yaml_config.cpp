@@ -24,7 +24,7 @@ std::string Where(const std::string& name, const YAML::Node& node) {
 
 void CollectLeaves(const YAML::Node& node, const std::string& prefix,
                    std::vector<std::pair<std::string, YAML::Node>>* out) {
-  if (node.IsMap() && node.size() > 0) {
+  if (node.IsMap()) {  // an empty mapping has no leaves (nothing to check)
     for (const auto& kv : node) {
       const std::string key = kv.first.as<std::string>();
       CollectLeaves(kv.second, prefix.empty() ? key : prefix + "." + key, out);

@@ -21,6 +21,9 @@
       <transport_descriptor>
         <transport_id>tonus_udp_localhost</transport_id>
         <type>UDPv4</type>
+        <!-- Unicast discovery sends to the ports of participant ids 0..range-1 of each initial
+             peer (default 4): a pipeline has ~10 participants on one host. -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
       </transport_descriptor>
     </transport_descriptors>

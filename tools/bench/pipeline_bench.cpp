@@ -45,7 +45,10 @@ class Pipeline {
       std::vector<std::string> argv = {launch::Bin(std::string("tonus-") + name), "--domain",
                                        std::to_string(args.domain), "--participant-profile",
                                        args.participant_profile, "--log-level", "warn"};
-      const std::string config = deploy + "/config/" + name + ".yaml";
+      // calibration.yaml is the calibration itself; the service's settings have another name.
+      const std::string config = deploy + "/config/" +
+                                 (std::string(name) == "calibration" ? "calibration_service" : name) +
+                                 ".yaml";
       if (std::ifstream(config).good()) argv.insert(argv.end(), {"--config", config});
       if (std::string(name) == "calibration")
         argv.insert(argv.end(), {"--calibration", deploy + "/config/calibration.yaml"});

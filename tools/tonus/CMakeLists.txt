@@ -7,7 +7,7 @@ target_link_libraries(tonus PRIVATE CLI11::CLI11 spdlog::spdlog)
 # Every pure library that exists is available to the commands.
 foreach(_lib tonus_core tonus_arm tonus_stiffness tonus_calibration tonus_fitting tonus_emg
         tonus_identification tonus_damping tonus_posture tonus_recording tonus_admittance
-        tonus_robotsim)
+        tonus_robotsim tonus_dds tonus_messages)
   if(TARGET ${_lib})
     target_link_libraries(tonus PRIVATE ${_lib})
   endif()

@@ -1,0 +1,151 @@
+// The whole pipeline on the bundled recording, replayed as fast as the pipeline takes it without
+// loss (every endpoint reliable keep-all with backpressure): every input sample is accounted for,
+// and the stiffness the service published equals `tonus estimate` on the same inputs, value for
+// value. Real processes on a private DDS domain; what arrives is read from an independent
+// subscriber's CSV files, never from logs.
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "core/csv.hpp"
+#include "pipeline_fixture.hpp"
+#include "recording/myo_csv.hpp"
+#include "recording/robot_state_csv.hpp"
+
+namespace tonus::testing {
+namespace {
+
+class PipelineReplay : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    PipelineOptions options;
+    options.domain = 81;
+    run_ = new PipelineRun("pipeline_replay", options);
+    replay_code_ = run_->Replay();
+    run_->StopSubscribers();
+  }
+  static void TearDownTestSuite() {
+    delete run_;
+    run_ = nullptr;
+  }
+  static PipelineRun* run_;
+  static int replay_code_;
+};
+PipelineRun* PipelineReplay::run_ = nullptr;
+int PipelineReplay::replay_code_ = -1;
+
+struct RecordingCounts {
+  std::size_t upper_emg = 0, upper_imu = 0, fore_emg = 0, fore_imu = 0, robot = 0;
+};
+
+RecordingCounts CountRecording(const std::string& dir) {
+  RecordingCounts c;
+  const auto upper = recording::ReadMyoCsvSet(recording::FindMyoCsvSet(dir + "/upper_arm"));
+  const auto fore = recording::ReadMyoCsvSet(recording::FindMyoCsvSet(dir + "/forearm"));
+  c.upper_emg = upper.emg.size();
+  c.upper_imu = upper.imu.size();
+  c.fore_emg = fore.emg.size();
+  c.fore_imu = fore.imu.size();
+  c.robot = recording::ReadRobotStateCsv(dir + "/robot_state.csv").states.size();
+  return c;
+}
+
+TEST_F(PipelineReplay, ReplayExitsCleanlyAndSendsEveryRow) {
+  ASSERT_EQ(replay_code_, 0) << run_->Logs();
+  const RecordingCounts rec = CountRecording(run_->options().recording);
+  const YAML::Node summary = YAML::LoadFile(run_->ReplaySummary());
+  const YAML::Node sent = summary["sent"];
+  ASSERT_TRUE(sent) << "summary has no 'sent' map: " << run_->ReplaySummary();
+  EXPECT_EQ(sent["rt/tonus/myo/emg"].as<std::size_t>(), rec.upper_emg + rec.fore_emg);
+  EXPECT_EQ(sent["rt/tonus/myo/imu"].as<std::size_t>(), rec.upper_imu + rec.fore_imu);
+  EXPECT_EQ(sent["rt/tonus/robot/state"].as<std::size_t>(), rec.robot);
+}
+
+// One arm/coactivation per upper-arm EMG sample, one arm/posture per upper-arm IMU sample, one
+// arm/stiffness per valid posture, one arm/impedance per stiffness: nothing lost on the way.
+TEST_F(PipelineReplay, EveryInputSampleIsAccountedFor) {
+  ASSERT_EQ(replay_code_, 0) << run_->Logs();
+  const RecordingCounts rec = CountRecording(run_->options().recording);
+  const core::CsvTable posture = core::ReadCsv(run_->MonitorCsv("posture"));
+  const core::CsvTable coactivation = core::ReadCsv(run_->MonitorCsv("coactivation"));
+  const core::CsvTable stiffness = core::ReadCsv(run_->MonitorCsv("stiffness"));
+  const core::CsvTable impedance = core::ReadCsv(run_->MonitorCsv("impedance"));
+  EXPECT_EQ(coactivation.rows.size(), rec.upper_emg) << run_->Logs();
+  EXPECT_EQ(posture.rows.size(), rec.upper_imu) << run_->Logs();
+  std::size_t valid_postures = 0;
+  const std::size_t valid_col = posture.Require("valid");
+  for (const auto& row : posture.rows) valid_postures += row[valid_col] != 0.0;
+  EXPECT_GT(valid_postures, rec.upper_imu / 2) << "most postures valid after calibration";
+  EXPECT_EQ(stiffness.rows.size(), valid_postures);
+  EXPECT_EQ(impedance.rows.size(), stiffness.rows.size());
+  // Stamps: every stiffness derives from a posture with the same stamps.
+  std::map<long long, std::size_t> posture_by_stamp;
+  for (std::size_t i = 0; i < posture.rows.size(); ++i)
+    posture_by_stamp[static_cast<long long>(posture.rows[i][0])] = i;
+  for (const auto& row : stiffness.rows)
+    EXPECT_TRUE(posture_by_stamp.count(static_cast<long long>(row[0])))
+        << "stiffness stamp " << static_cast<long long>(row[0]) << " has no posture";
+}
+
+TEST_F(PipelineReplay, StiffnessEqualsTonusEstimateValueForValue) {
+  ASSERT_EQ(replay_code_, 0) << run_->Logs();
+  const core::CsvTable posture = core::ReadCsv(run_->MonitorCsv("posture"));
+  const core::CsvTable stiffness = core::ReadCsv(run_->MonitorCsv("stiffness"));
+  ASSERT_GT(stiffness.rows.size(), 100u);
+  std::map<long long, const std::vector<double>*> posture_by_stamp;
+  for (const auto& row : posture.rows) posture_by_stamp[static_cast<long long>(row[0])] = &row;
+  // The input of `tonus estimate`: t = the stamp, q from the posture, p the one the service used.
+  const std::string input = run_->dir() + "/estimate_in.csv";
+  const std::string output = run_->dir() + "/estimate_out.csv";
+  {
+    std::ofstream in(input);
+    in << "t,q1,q2,q3,q4,q5,q6,q7,p\n";
+    const std::size_t p_col = stiffness.Require("p"), q1 = posture.Require("q1");
+    for (const auto& row : stiffness.rows) {
+      const auto* q = posture_by_stamp.at(static_cast<long long>(row[0]));
+      in << core::FormatDouble(row[0] * 1e-9);
+      for (int j = 0; j < 7; ++j) in << ',' << core::FormatDouble((*q)[q1 + j]);
+      in << ',' << core::FormatDouble(row[p_col]) << '\n';
+    }
+  }
+  const std::string cmd = launch::Bin("tonus") + " estimate --calibration " + TONUS_SOURCE_DIR +
+                          "/deploy/config/calibration.yaml --input " + input + " --output " +
+                          output;
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const core::CsvTable offline = core::ReadCsv(output);
+  ASSERT_EQ(offline.rows.size(), stiffness.rows.size());
+  const std::size_t k0 = stiffness.Require("kxx"), c_col = stiffness.Require("c"),
+                    valid = stiffness.Require("valid");
+  std::size_t compared = 0;
+  for (std::size_t i = 0; i < stiffness.rows.size(); ++i) {
+    for (int j = 0; j < 9; ++j)
+      ASSERT_EQ(stiffness.rows[i][k0 + j], offline.rows[i][1 + j]) << "row " << i << " k" << j;
+    ASSERT_EQ(stiffness.rows[i][c_col], offline.rows[i][10]) << "row " << i;
+    ASSERT_EQ(stiffness.rows[i][valid], offline.rows[i][11]) << "row " << i;
+    ++compared;
+  }
+  RecordProperty("compared_rows", static_cast<int>(compared));
+}
+
+TEST_F(PipelineReplay, AdmittanceStaysWithinBoundsAndPassive) {
+  ASSERT_EQ(replay_code_, 0) << run_->Logs();
+  const core::CsvTable admittance = core::ReadCsv(run_->MonitorCsv("admittance"));
+  ASSERT_GT(admittance.rows.size(), 10u) << run_->Logs();
+  const std::size_t dd = admittance.Require("ddxx"), pm = admittance.Require("passivity_margin");
+  for (const auto& row : admittance.rows) {
+    for (int j : {0, 4, 8}) {
+      EXPECT_GE(row[dd + j], 10.0 - 1e-9);
+      EXPECT_LE(row[dd + j], 200.0 + 1e-9);
+    }
+    EXPECT_GE(row[pm], -1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace tonus::testing
