@@ -25,14 +25,16 @@ trap cleanup EXIT
 
 echo "== starting the pipeline (domain $domain)"
 "${pipeline[@]}" start "${common[@]}" --log-level warn
-"$bin/tonus-monitor" --domain "$domain" --output "$out/monitor" --idle-timeout 3 \
-  --log-level warn >"$out/summary.txt" 2>"$out/monitor.log" &
+"$bin/tonus-monitor" --domain "$domain" --output "$out/monitor" --log-level warn \
+  >"$out/summary.txt" 2>"$out/monitor.log" &
 monitor_pid=$!
 sleep 1
 echo "== replaying $recording at speed $speed"
 "$bin/tonus-replay" --domain "$domain" --myo-upper "$recording/upper_arm" \
   --myo-forearm "$recording/forearm" --robot "$recording/robot_state.csv" --speed "$speed" \
   --summary "$out/replay_summary.yaml" --log-level warn
+sleep 2  # the last estimates reach the subscriber
+kill -INT "$monitor_pid"
 wait "$monitor_pid"
 monitor_pid=""
 "${pipeline[@]}" status "${common[@]}" || true

@@ -68,7 +68,8 @@ TEST_F(PipelineReplay, ReplayExitsCleanlyAndSendsEveryRow) {
 }
 
 // One arm/coactivation per upper-arm EMG sample, one arm/posture per upper-arm IMU sample, one
-// arm/stiffness per valid posture, one arm/impedance per stiffness: nothing lost on the way.
+// arm/stiffness per posture (invalid ones flagged, not dropped), one arm/impedance per
+// stiffness: nothing lost on the way.
 TEST_F(PipelineReplay, EveryInputSampleIsAccountedFor) {
   ASSERT_EQ(replay_code_, 0) << run_->Logs();
   const RecordingCounts rec = CountRecording(run_->options().recording);
@@ -82,7 +83,11 @@ TEST_F(PipelineReplay, EveryInputSampleIsAccountedFor) {
   const std::size_t valid_col = posture.Require("valid");
   for (const auto& row : posture.rows) valid_postures += row[valid_col] != 0.0;
   EXPECT_GT(valid_postures, rec.upper_imu / 2) << "most postures valid after calibration";
-  EXPECT_EQ(stiffness.rows.size(), valid_postures);
+  EXPECT_EQ(stiffness.rows.size(), posture.rows.size());
+  std::size_t valid_stiffness = 0;
+  const std::size_t sv = stiffness.Require("valid"), sd = stiffness.Require("degraded");
+  for (const auto& row : stiffness.rows) valid_stiffness += row[sv] != 0.0 || row[sd] != 0.0;
+  EXPECT_EQ(valid_stiffness, valid_postures) << "every valid posture gives an estimate";
   EXPECT_EQ(impedance.rows.size(), stiffness.rows.size());
   // Stamps: every stiffness derives from a posture with the same stamps.
   std::map<long long, std::size_t> posture_by_stamp;
@@ -121,15 +126,24 @@ TEST_F(PipelineReplay, StiffnessEqualsTonusEstimateValueForValue) {
   const core::CsvTable offline = core::ReadCsv(output);
   ASSERT_EQ(offline.rows.size(), stiffness.rows.size());
   const std::size_t k0 = stiffness.Require("kxx"), c_col = stiffness.Require("c"),
-                    valid = stiffness.Require("valid");
+                    valid = stiffness.Require("valid"), pvalid = posture.Require("valid");
   std::size_t compared = 0;
   for (std::size_t i = 0; i < stiffness.rows.size(); ++i) {
+    const auto& s_row = stiffness.rows[i];
+    const auto* q = posture_by_stamp.at(static_cast<long long>(s_row[0]));
+    if ((*q)[pvalid] == 0.0) {
+      // An invalid posture is published as an invalid estimate with zero stiffness.
+      EXPECT_EQ(s_row[valid], 0.0) << "row " << i;
+      for (int j = 0; j < 9; ++j) EXPECT_EQ(s_row[k0 + j], 0.0) << "row " << i;
+      continue;
+    }
     for (int j = 0; j < 9; ++j)
-      ASSERT_EQ(stiffness.rows[i][k0 + j], offline.rows[i][1 + j]) << "row " << i << " k" << j;
-    ASSERT_EQ(stiffness.rows[i][c_col], offline.rows[i][10]) << "row " << i;
-    ASSERT_EQ(stiffness.rows[i][valid], offline.rows[i][11]) << "row " << i;
+      ASSERT_EQ(s_row[k0 + j], offline.rows[i][1 + j]) << "row " << i << " k" << j;
+    ASSERT_EQ(s_row[c_col], offline.rows[i][10]) << "row " << i;
+    ASSERT_EQ(s_row[valid], offline.rows[i][11]) << "row " << i;
     ++compared;
   }
+  EXPECT_GT(compared, stiffness.rows.size() / 2);
   RecordProperty("compared_rows", static_cast<int>(compared));
 }
 

@@ -1,0 +1,35 @@
+# tonus-coactivation (services/coactivation, docs/services-sensing.md): myo/emg -> arm/coactivation.
+# Every field is optional; the values here are the defaults. Unknown keys are errors.
+
+# emg::CoactivationConfig (common/emg/coactivation.hpp, docs/emg.md for the reasons).
+emg:
+  envelope:
+    sample_rate_hz: 200  # Hz, Myo raw EMG rate
+    highpass_hz: 20      # Hz, offset and motion artefacts out (usual sEMG lower corner)
+    lowpass_hz: 3        # Hz, envelope bandwidth (~75 ms delay)
+  # 0-based Myo channels. 7 (emg8) and 0 (emg1): the channels the session synthesiser assigns
+  # to biceps and triceps in the bundled recording (session.yaml), NOT the library's 3 / 7.
+  biceps_channel: 7
+  triceps_channel: 0
+  mvc_biceps: 30   # counts, envelope at MVC: used with mvc.mode fixed only
+  mvc_triceps: 30  # counts, idem
+  window_samples: 40  # samples of the eq. 3.20 window (0.2 s)
+  settle_s: 0.5       # s invalid after a (re)start (low-pass settling)
+  max_gap_s: 0.05     # s, a larger stamp step restarts the filters
+  level:
+    low_mid_p: 0.5     # p boundary low|mid (both muscles at 25 % MVC)
+    mid_high_p: 1.0    # p boundary mid|high (both at 50 % MVC)
+    hysteresis_p: 0.1  # full dead-band width around each boundary
+
+mvc:
+  mode: window   # window: from the session's MVC phase below | fixed: emg.mvc_biceps/triceps
+  start_s: 3.0   # s after the first EMG sample: MVC phase start (synthesiser: 3 s hold first)
+  end_s: 5.0     # s after the first EMG sample: MVC phase end (2 s); nothing is published
+                 # before it, then every sample from the first (buffered) on
+  lead_s: 1.0    # s before start_s run through the filters to settle them, then skipped
+  quantile: 0.5  # envelope quantile over the window taken as the MVC: the median of a sustained
+                 # maximal contraction = the plateau that "fraction m of MVC" means (p = 2m);
+                 # 0.99 (the library's, for recordings that are mostly not MVC) reads the ripple
+                 # peaks: p at MVC 0.76 instead of ~2 on the bundled session
+
+armband: 0  # EmgSample.armband processed: 0 upper arm (biceps/triceps); others are ignored

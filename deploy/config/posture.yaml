@@ -1,0 +1,56 @@
+# tonus-posture (services/posture, docs/services-sensing.md): myo/imu + robot/state -> arm/posture.
+# Every field is optional; the values here are the defaults. Unknown keys are errors.
+
+# Segment lengths etc. of the arm model (spec §2.2, the thesis subject: 1.635 m, 59 kg). Must be
+# the arm of the calibration the stiffness service uses (deploy/config/calibration.yaml `arm:`).
+arm:
+  upper_arm_length: 0.30410999999999999  # m, shoulder -> elbow
+  forearm_length: 0.23870999999999998    # m, elbow -> wrist
+  hand_length: 0.088289999999999993      # m, wrist -> palm centre (DH row 7)
+  upper_arm_mass: 1.6520000000000001     # kg (unused by the posture, kept for one arm block)
+  upper_arm_com: 0.13259196000000001     # m from the shoulder
+  forearm_mass: 1.2979999999999998       # kg, forearm + hand
+  forearm_com: 0.16280022                # m from the elbow
+
+# posture::PostureConfig (common/posture/config.hpp, docs/posture.md).
+posture:
+  # rad, q1..q7 held during the hold calibration: q_init (upper arm along +x, elbow 90 deg,
+  # forearm along +y, horizontal), the synthesiser's calibration hold.
+  reference_posture: [1.5707963267948966, 0, 1.5707963267948966, -1.5707963267948966,
+                      -1.5707963267948966, 1.5707963267948966, 0]
+  max_imu_age_ns: 100000000    # ns, armband sample older than this (vs the upper stamp): stale,
+                               # posture invalid (5 periods of the 50 Hz IMU)
+  max_robot_age_ns: 100000000  # ns, older robot state: wrist held at the reference (flagged)
+  unit_norm_tolerance: 0.001   # | |q| - 1 | allowed on input quaternions (spec §2.4)
+  max_wrist_residual_rad: 0.26         # rad (15 deg), wrist IK misfit above: flagged (not sent)
+  max_calibration_residual_rad: 0.087  # rad (5 deg), calibration rejected above (armband tilted
+                                       # on the segment or the arm not at the reference)
+  longitude_min_radius: 1.0e-9           # |(r_y, r_z)| below: q1 held (joint-1 singularity)
+  shoulder_near_singular_radius: 0.087   # sin 5 deg: flag kPostureShoulderSingular below
+  straight_arm_min_sine: 0.02            # |f x r| below (1.15 deg from straight): plane held
+  straight_arm_plane_from_upper_twist: true  # held plane from the upper armband's twist
+  handle_to_palm_rotation: [0, 0, 0, 1]      # (x, y, z, w) palm axes in the EE frame; replaced
+                                             # by the hold calibration when robot states arrive
+  handle_to_palm_translation: [0, 0, 0]      # m, palm centre in the EE frame (idem)
+  robot_base_to_shoulder_rotation: [0, 0, 0, 1]  # (x, y, z, w): p_arm = R p_robot + t
+  robot_base_to_shoulder_translation: [0, 0, 0]  # m, arm base frame (synthesiser: identity)
+
+calibration:
+  mode: hold      # hold: the first hold_s of each armband at reference_posture | fixed: below
+  hold_s: 2.5     # s from each armband's first sample (the synthesiser holds q_init for 3 s;
+                  # 0.5 s margin for a late start of one armband)
+  min_hold_samples: 10            # per armband in the window (2.5 s at 50 Hz = 125): fewer, retry
+  handle_to_palm_from_hold: true  # robot states in the hold calibrate handle_to_palm
+  upper_arm: {heading_rad: 0, roll_rad: 0}  # fixed mode only: armband world heading about base
+  forearm: {heading_rad: 0, roll_rad: 0}    # z and roll about the segment (synthesiser: upper
+                                            # 0.6 / 0.2, forearm -0.9 / -0.3)
+
+rates:
+  imu_hz: 50      # Hz per armband, nominal (sizes the hold buffers only)
+  robot_hz: 1000  # Hz, highest expected robot rate (sizes the hold buffer only)
+
+pairing:
+  max_wait_s: 1.0  # s of sensor time an upper-arm sample waits for the forearm sample and robot
+                   # state of its stamp (cross-topic delivery skew: up to ~0.3 s measured in
+                   # as-fast-as-possible replay); a robot stream further behind counts as
+                   # silent. Costs latency only while a stream lags or has just stopped; <= 1.2.

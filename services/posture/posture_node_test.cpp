@@ -1,0 +1,417 @@
+// Unit tests of the posture node over InMemoryTransport: ImuSamples made by the armband forward
+// model (arm::ArmbandOrientation, as the replay synthesiser makes them) from known postures,
+// starting with a hold at q_init; the published postures must reproduce the known positions.
+#include "services/posture/posture_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "arm/kinematics.hpp"
+#include "dds/in_memory_transport.hpp"
+#include "posture/test_util.hpp"
+
+namespace tonus::posture_service {
+namespace {
+
+using posture::testing::Band;
+using posture::testing::kDeg;
+using posture::testing::RandomPosture;
+using posture::testing::RobotFromPalm;
+
+constexpr int64_t kStart = 1'700'000'000'000'000'000;  // ns
+constexpr int64_t kImuPeriod = 20'000'000;             // ns, 50 Hz
+constexpr int kRobotPerImu = 4;                        // robot at 200 Hz
+
+struct World {
+  arm::ArmParameters arm = arm::ArmParameters::ThesisSubject();
+  arm::ArmbandMounting upper{0.6, 0.2}, fore{-0.9, -0.3};  // the synthesiser's mountings
+  Eigen::Quaterniond h2p_q{Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized())};
+  Eigen::Vector3d h2p_t{0.01, -0.02, 0.03};  // m, palm in the EE frame
+};
+
+struct Tick {
+  arm::JointVector q;                                               // the posture at this IMU tick
+  Eigen::Quaterniond upper_extra = Eigen::Quaterniond::Identity();  // mounting error
+};
+
+struct Harness {
+  World world;
+  dds::InMemoryTransport transport;
+  std::unique_ptr<dds::Publisher<msg::ImuSample>> imu;
+  std::unique_ptr<dds::Publisher<msg::RobotState>> robot;
+  std::unique_ptr<dds::Subscriber<msg::ArmPosture>> out;
+  std::unique_ptr<PostureNode> node;
+  std::vector<msg::ArmPosture> got;
+  uint32_t seq = 0;
+
+  explicit Harness(const PostureNodeConfig& config, bool backpressure = false) {
+    dds::EndpointOptions big;
+    big.queue_capacity = 4096;
+    if (backpressure) big.overflow = dds::Overflow::kBackpressure;
+    imu = transport.CreatePublisher<msg::ImuSample>();
+    robot = transport.CreatePublisher<msg::RobotState>();
+    out = transport.CreateSubscriber<msg::ArmPosture>(big);
+    node = std::make_unique<PostureNode>(config, transport, big);
+  }
+  msg::ImuSample Imu(const arm::ArmFrames& frames, arm::Segment segment, int64_t stamp,
+                     const Eigen::Quaterniond& extra = Eigen::Quaterniond::Identity()) {
+    const auto& mounting = segment == arm::Segment::kUpperArm ? world.upper : world.fore;
+    const posture::ArmbandSample a =
+        Band(frames, segment, mounting, stamp, Eigen::Quaterniond::Identity(), extra);
+    msg::ImuSample s;
+    s.stamp_ns = s.source_stamp_ns = stamp;
+    s.armband = segment == arm::Segment::kUpperArm ? 0 : 1;
+    s.seq = seq++;
+    s.orientation = a.orientation;
+    return s;
+  }
+  // One IMU tick per entry: robot states (the same posture) at 200 Hz up to the tick, then the
+  // two armbands (upper first unless forearm_first); the node runs every `every` ticks.
+  void Feed(const std::vector<Tick>& ticks, std::size_t first_tick, bool forearm_first,
+            bool with_robot, bool with_forearm = true, std::size_t every = 3) {
+    for (std::size_t k = 0; k < ticks.size(); ++k) {
+      const int64_t t = kStart + static_cast<int64_t>(first_tick + k) * kImuPeriod;
+      arm::ArmFrames frames;
+      arm::ForwardKinematics(world.arm, ticks[k].q, &frames);
+      if (with_robot) {
+        for (int j = kRobotPerImu - 1; j >= 0; --j) {
+          const posture::RobotPose p =
+              RobotFromPalm(frames, world.h2p_q, world.h2p_t, Eigen::Quaterniond::Identity(),
+                            Eigen::Vector3d::Zero(), t - j * 5'000'000);
+          msg::RobotState r;
+          r.stamp_ns = r.source_stamp_ns = p.stamp_ns;
+          r.position = p.position;
+          r.orientation = p.orientation;
+          robot->Publish(r);
+        }
+      }
+      const msg::ImuSample u = Imu(frames, arm::Segment::kUpperArm, t, ticks[k].upper_extra);
+      const msg::ImuSample f = Imu(frames, arm::Segment::kForearm, t);
+      if (forearm_first && with_forearm) imu->Publish(f);
+      imu->Publish(u);
+      if (!forearm_first && with_forearm) imu->Publish(f);
+      if ((k + 1) % every == 0) Step();
+    }
+    Step();
+  }
+  void Step() {
+    node->ProcessPending();
+    out->Drain([this](const msg::ArmPosture& m) { got.push_back(m); });
+  }
+  void Flush() {
+    node->Flush();
+    out->Drain([this](const msg::ArmPosture& m) { got.push_back(m); });
+  }
+};
+
+std::vector<Tick> Hold(std::size_t n, const arm::JointVector& q) {
+  return std::vector<Tick>(n, Tick{q});
+}
+
+double Distance(const std::array<double, 3>& a, const Eigen::Vector3d& b) {
+  return (Eigen::Vector3d(a[0], a[1], a[2]) - b).norm();
+}
+
+// Published q through FK reproduces the true elbow and wrist; the published positions too.
+void ExpectReproduces(const msg::ArmPosture& m, const arm::ArmParameters& arm,
+                      const arm::JointVector& q_true, double tol_m) {
+  arm::ArmFrames truth, est;
+  arm::ForwardKinematics(arm, q_true, &truth);
+  arm::JointVector q;
+  for (int i = 0; i < 7; ++i) q[i] = m.q[static_cast<std::size_t>(i)];
+  arm::ForwardKinematics(arm, q, &est);
+  EXPECT_LT((est.elbow() - truth.elbow()).norm(), tol_m);
+  EXPECT_LT((est.wrist() - truth.wrist()).norm(), tol_m);
+  EXPECT_LT((est.palm() - truth.palm()).norm(), tol_m);  // q6, q7 from the robot
+  EXPECT_LT(Distance(m.elbow, truth.elbow()), tol_m);
+  EXPECT_LT(Distance(m.wrist, truth.wrist()), tol_m);
+}
+
+TEST(PostureNode, HoldAtQinitCalibratesThenReproducesRandomPostures) {
+  for (const bool forearm_first : {false, true}) {
+    SCOPED_TRACE(forearm_first ? "forearm published first" : "upper published first");
+    PostureNodeConfig config;  // hold mode, 2.5 s
+    Harness h(config);
+    const arm::JointVector q_init = arm::InitialConfiguration();
+    h.Feed(Hold(150, q_init), 0, forearm_first, true);  // 3 s at q_init (synthesiser's hold)
+    std::mt19937_64 rng(12345);
+    std::vector<Tick> moves;
+    for (int i = 0; i < 300; ++i) moves.push_back(Tick{RandomPosture(rng)});
+    h.Feed(moves, 150, forearm_first, true);
+    h.Flush();
+
+    ASSERT_EQ(h.got.size(), 450u);  // one per upper-arm sample
+    EXPECT_EQ(h.node->counters().calibrations_applied, 1u);
+    const auto& cal = h.node->last_calibration();
+    EXPECT_TRUE(cal.applied) << cal.message;
+    EXPECT_LT(cal.upper.residual_rad, 1e-9);
+    EXPECT_NEAR(cal.upper.heading, h.world.upper.heading, 1e-9);
+    EXPECT_NEAR(cal.forearm.roll, h.world.fore.roll, 1e-9);
+    ASSERT_TRUE(cal.handle_to_palm_calibrated);
+    EXPECT_LT(cal.handle_to_palm_rotation.angularDistance(h.world.h2p_q), 1e-9);
+    EXPECT_LT((cal.handle_to_palm_translation - h.world.h2p_t).norm(), 1e-9);
+    EXPECT_EQ(h.node->counters().forced_pairings, 0u);
+
+    for (std::size_t k = 0; k < h.got.size(); ++k) {
+      const msg::ArmPosture& m = h.got[k];
+      const int64_t t = kStart + static_cast<int64_t>(k) * kImuPeriod;
+      ASSERT_EQ(m.stamp_ns, t) << k;
+      ASSERT_EQ(m.source_stamp_ns, t) << k;
+      if (k < 125) {  // t < 2.5 s: the hold window, not calibrated yet
+        ASSERT_FALSE(m.valid) << k;
+        ASSERT_TRUE(m.flags & msg::kPostureNotCalibrated) << k;
+        continue;
+      }
+      ASSERT_TRUE(m.valid) << k << " " << msg::PostureFlagNames(m.flags);
+      ASSERT_EQ(m.flags & (msg::kPostureWristAtReference | msg::kPostureStaleForearmImu), 0u);
+      const arm::JointVector q_true = k < 150 ? q_init : moves[k - 150].q;
+      ExpectReproduces(m, h.world.arm, q_true, 1e-6);
+      if (k >= 150) {  // away from singular edges: the joint angles themselves
+        for (int i = 0; i < 7; ++i)
+          ASSERT_NEAR(posture::WrapAngle(m.q[static_cast<std::size_t>(i)] - q_true[i]), 0.0, 1e-6)
+              << "sample " << k << " q" << i + 1;
+      }
+    }
+  }
+}
+
+TEST(PostureNode, RejectedHoldIsRetriedOnTheNextWindow) {
+  PostureNodeConfig config;
+  Harness h(config);
+  const arm::JointVector q_init = arm::InitialConfiguration();
+  arm::ArmFrames ref;
+  arm::ForwardKinematics(h.world.arm, q_init, &ref);
+  // A 10 deg tilt of the upper armband out of the segment's inclination (residual 1:1, > 5 deg).
+  const Eigen::Vector3d axis = ref.rotation[3].transpose() *
+                               Eigen::Vector3d::UnitZ().cross(ref.rotation[3].col(1)).normalized();
+  std::vector<Tick> bad = Hold(125, q_init);
+  for (auto& t : bad) t.upper_extra = Eigen::Quaterniond(Eigen::AngleAxisd(10.0 * kDeg, axis));
+  h.Feed(bad, 0, false, true);
+  h.Feed(Hold(150, q_init), 125, false, true);  // a good hold 2.5..5.5 s
+  std::mt19937_64 rng(7);
+  std::vector<Tick> moves;
+  for (int i = 0; i < 50; ++i) moves.push_back(Tick{RandomPosture(rng)});
+  h.Feed(moves, 275, false, true);
+  h.Flush();
+  ASSERT_EQ(h.got.size(), 325u);
+  EXPECT_EQ(h.node->counters().calibration_attempts, 2u);
+  EXPECT_EQ(h.node->counters().calibrations_applied, 1u);
+  // Second window: from the sample after the rejected window (2.52 s) for 2.5 s -> applied when
+  // the 5.02 s samples arrive (index 251).
+  for (std::size_t k = 0; k < 251; ++k) {
+    ASSERT_FALSE(h.got[k].valid) << k;
+    ASSERT_TRUE(h.got[k].flags & msg::kPostureNotCalibrated) << k;
+  }
+  for (std::size_t k = 251; k < h.got.size(); ++k) {
+    ASSERT_TRUE(h.got[k].valid) << k;
+    ExpectReproduces(h.got[k], h.world.arm, k < 275 ? q_init : moves[k - 275].q, 1e-6);
+  }
+}
+
+TEST(PostureNode, FixedCalibrationAndMissingInputs) {
+  PostureNodeConfig config;
+  config.calibration_mode = CalibrationMode::kFixed;
+  World world;
+  config.fixed_upper.heading = world.upper.heading;
+  config.fixed_upper.roll = world.upper.roll;
+  config.fixed_forearm.heading = world.fore.heading;
+  config.fixed_forearm.roll = world.fore.roll;
+  config.estimator.handle_to_palm_rotation = world.h2p_q;
+  config.estimator.handle_to_palm_translation = world.h2p_t;
+  Harness h(config);
+  std::mt19937_64 rng(3);
+  std::vector<Tick> moves;
+  for (int i = 0; i < 40; ++i) moves.push_back(Tick{RandomPosture(rng)});
+  h.Feed(moves, 0, false, true);  // valid from the first sample
+  ASSERT_EQ(h.got.size(), 40u);   // each released as soon as its forearm sample arrived
+  for (std::size_t k = 0; k < h.got.size(); ++k) {
+    ASSERT_TRUE(h.got[k].valid) << k;
+    ExpectReproduces(h.got[k], world.arm, moves[k].q, 1e-6);
+  }
+  // No robot state for longer than max_robot_age: still valid, wrist held and flagged.
+  h.Feed(moves, 140, false, false);
+  ASSERT_EQ(h.got.size(), 80u);
+  const msg::ArmPosture& held = h.got.back();
+  EXPECT_TRUE(held.valid);
+  EXPECT_TRUE(held.flags & msg::kPostureWristAtReference) << msg::PostureFlagNames(held.flags);
+  EXPECT_TRUE(held.flags & msg::kPostureStaleRobotState) << msg::PostureFlagNames(held.flags);
+  // The forearm armband stops: after 100 ms of SENSOR time the posture is invalid (the node is
+  // driven far faster than real time here: the wall clock plays no part).
+  h.Feed(moves, 180, false, false, /*with_forearm=*/false, 1);
+  h.Flush();
+  ASSERT_EQ(h.got.size(), 120u);
+  int stale = 0;
+  for (std::size_t k = 80; k < h.got.size(); ++k) {
+    const int64_t age = h.got[k].stamp_ns - (kStart + 179 * kImuPeriod);  // last forearm: tick 179
+    const bool expect_stale = age > 100'000'000;
+    ASSERT_EQ(h.got[k].valid, !expect_stale) << k;
+    ASSERT_EQ((h.got[k].flags & msg::kPostureStaleForearmImu) != 0, expect_stale) << k;
+    stale += expect_stale;
+  }
+  EXPECT_EQ(stale, 35);  // ticks 180..184 are within 100 ms of tick 179
+  EXPECT_EQ(h.node->counters().forced_pairings, 40u);  // released by the next upper / Flush
+}
+
+// The robot stream lags the IMU by 3 s (as in an as-fast-as-possible replay): with backpressure
+// (--lossless) the node holds the IMU back and pairs every sample with the robot state of its own
+// stamp, exactly as without lag; without backpressure it pairs with what there is (wrist held).
+TEST(PostureNode, LosslessReplayWaitsForALaggingRobotStream) {
+  std::mt19937_64 rng(11);
+  std::vector<Tick> moves;
+  for (int i = 0; i < 150; ++i) moves.push_back(Tick{RandomPosture(rng)});
+  PostureNodeConfig config;
+  config.calibration_mode = CalibrationMode::kFixed;
+  const World world;
+  config.fixed_upper = {world.upper.heading, world.upper.roll};
+  config.fixed_forearm = {world.fore.heading, world.fore.roll};
+  config.estimator.handle_to_palm_rotation = world.h2p_q;
+  config.estimator.handle_to_palm_translation = world.h2p_t;
+
+  Harness reference(config);  // no lag
+  reference.Feed(moves, 0, false, true);
+  reference.Flush();
+  ASSERT_EQ(reference.got.size(), 150u);
+
+  for (const bool backpressure : {true, false}) {
+    SCOPED_TRACE(backpressure ? "backpressure" : "no backpressure");
+    Harness h(config, backpressure);
+    std::vector<msg::RobotState> robot;
+    for (std::size_t k = 0; k < moves.size(); ++k) {  // IMU now, robot states kept for later
+      const int64_t t = kStart + static_cast<int64_t>(k) * kImuPeriod;
+      arm::ArmFrames frames;
+      arm::ForwardKinematics(world.arm, moves[k].q, &frames);
+      for (int j = kRobotPerImu - 1; j >= 0; --j) {
+        const posture::RobotPose p =
+            RobotFromPalm(frames, world.h2p_q, world.h2p_t, Eigen::Quaterniond::Identity(),
+                          Eigen::Vector3d::Zero(), t - j * 5'000'000);
+        msg::RobotState r;
+        r.stamp_ns = r.source_stamp_ns = p.stamp_ns;
+        r.position = p.position;
+        r.orientation = p.orientation;
+        robot.push_back(r);
+      }
+      h.imu->Publish(h.Imu(frames, arm::Segment::kUpperArm, t));
+      h.imu->Publish(h.Imu(frames, arm::Segment::kForearm, t));
+      if (k % 5 == 4) h.Step();
+    }
+    if (backpressure) {
+      EXPECT_TRUE(h.got.empty());  // everything waits for the robot stream
+    }
+    for (std::size_t i = 0; i < robot.size(); ++i) {
+      h.robot->Publish(robot[i]);
+      if (i % 7 == 6) h.Step();
+    }
+    h.Step();
+    h.Flush();
+    ASSERT_EQ(h.got.size(), 150u);
+    int wrist_held = 0;
+    for (std::size_t k = 0; k < 150; ++k) {
+      if (backpressure) {
+        ASSERT_EQ(h.got[k], reference.got[k]) << k;  // identical messages
+      }
+      wrist_held += (h.got[k].flags & msg::kPostureWristAtReference) != 0;
+    }
+    if (backpressure) {
+      EXPECT_EQ(wrist_held, 0);
+    } else {
+      EXPECT_GT(wrist_held, 100);  // paired without the lagging robot: wrist held
+    }
+  }
+}
+
+TEST(PostureNode, ConfigErrorsNameTheField) {
+  std::string why;
+  PostureNodeConfig c;
+  EXPECT_TRUE(c.IsValid(&why)) << why;
+  c.hold_s = 0.0;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_EQ(why.rfind("calibration.hold_s = 0", 0), 0u) << why;
+  c = PostureNodeConfig();
+  c.arm.forearm_length = -1.0;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_EQ(why.rfind("arm.forearm_length", 0), 0u) << why;
+  c = PostureNodeConfig();
+  c.estimator.max_imu_age_ns = 0;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_EQ(why.rfind("posture.max_imu_age_ns = 0", 0), 0u) << why;
+}
+
+TEST(PostureNode, LibraryBitsWithoutAMessageBitAreNotPublished) {
+  posture::PostureResult r;
+  r.flags = posture::kWristResidualHigh | posture::kRobotPoseInvalid | posture::kWristAtReference;
+  r.valid = true;
+  msg::ImuSample u;
+  u.stamp_ns = 5;
+  u.source_stamp_ns = 4;
+  const msg::ArmPosture m = ToMessage(r, u);
+  EXPECT_EQ(m.flags, uint32_t{msg::kPostureWristAtReference});
+  EXPECT_EQ(m.stamp_ns, 5);
+  EXPECT_EQ(m.source_stamp_ns, 4);
+}
+
+}  // namespace
+}  // namespace tonus::posture_service
+
+namespace tonus::posture_service {
+namespace {
+
+TEST(PostureServiceConfig, ShippedFileIsTheDefaults) {
+  auto r =
+      config::ConfigReader::FromFile(std::string(TONUS_SOURCE_DIR) + "/deploy/config/posture.yaml");
+  const PostureNodeConfig c = ReadConfig(r);
+  const PostureNodeConfig d;
+  EXPECT_EQ(c.arm.upper_arm_length, d.arm.upper_arm_length);
+  EXPECT_EQ(c.arm.forearm_length, d.arm.forearm_length);
+  EXPECT_EQ(c.arm.hand_length, d.arm.hand_length);
+  EXPECT_EQ(c.arm.upper_arm_mass, d.arm.upper_arm_mass);
+  EXPECT_EQ(c.arm.upper_arm_com, d.arm.upper_arm_com);
+  EXPECT_EQ(c.arm.forearm_mass, d.arm.forearm_mass);
+  EXPECT_EQ(c.arm.forearm_com, d.arm.forearm_com);
+  const auto& e = c.estimator;
+  const auto& f = d.estimator;
+  EXPECT_EQ(e.reference_posture, f.reference_posture);
+  EXPECT_EQ(e.max_imu_age_ns, f.max_imu_age_ns);
+  EXPECT_EQ(e.max_robot_age_ns, f.max_robot_age_ns);
+  EXPECT_EQ(e.unit_norm_tolerance, f.unit_norm_tolerance);
+  EXPECT_EQ(e.max_wrist_residual_rad, f.max_wrist_residual_rad);
+  EXPECT_EQ(e.max_calibration_residual_rad, f.max_calibration_residual_rad);
+  EXPECT_EQ(e.longitude_min_radius, f.longitude_min_radius);
+  EXPECT_EQ(e.shoulder_near_singular_radius, f.shoulder_near_singular_radius);
+  EXPECT_EQ(e.straight_arm_min_sine, f.straight_arm_min_sine);
+  EXPECT_EQ(e.straight_arm_plane_from_upper_twist, f.straight_arm_plane_from_upper_twist);
+  EXPECT_EQ(e.handle_to_palm_rotation.coeffs(), f.handle_to_palm_rotation.coeffs());
+  EXPECT_EQ(e.handle_to_palm_translation, f.handle_to_palm_translation);
+  EXPECT_EQ(e.robot_base_to_shoulder_rotation.coeffs(), f.robot_base_to_shoulder_rotation.coeffs());
+  EXPECT_EQ(e.robot_base_to_shoulder_translation, f.robot_base_to_shoulder_translation);
+  EXPECT_EQ(c.calibration_mode, d.calibration_mode);
+  EXPECT_EQ(c.hold_s, d.hold_s);
+  EXPECT_EQ(c.min_hold_samples, d.min_hold_samples);
+  EXPECT_EQ(c.handle_to_palm_from_hold, d.handle_to_palm_from_hold);
+  EXPECT_EQ(c.fixed_upper.heading, d.fixed_upper.heading);
+  EXPECT_EQ(c.fixed_forearm.roll, d.fixed_forearm.roll);
+  EXPECT_EQ(c.imu_rate_hz, d.imu_rate_hz);
+  EXPECT_EQ(c.robot_rate_hz, d.robot_rate_hz);
+  // Quaternions are (x, y, z, w) in the YAML, as in every message.
+  auto q = config::ConfigReader::FromText(
+      "posture:\n  handle_to_palm_rotation: [0, 0, 0.6, 0.8]\ncalibration:\n  mode: fixed\n",
+      "t.yaml");
+  const PostureNodeConfig c2 = ReadConfig(q);
+  EXPECT_EQ(c2.estimator.handle_to_palm_rotation.z(), 0.6);
+  EXPECT_EQ(c2.estimator.handle_to_palm_rotation.w(), 0.8);
+  EXPECT_EQ(c2.calibration_mode, CalibrationMode::kFixed);
+  auto bad = config::ConfigReader::FromText("calibration:\n  hold_s: -1\n", "t.yaml");
+  try {
+    ReadConfig(bad);
+    FAIL();
+  } catch (const config::ConfigError& err) {
+    EXPECT_NE(std::string(err.what()).find("t.yaml:2: field 'calibration.hold_s'"),
+              std::string::npos)
+        << err.what();
+  }
+}
+
+}  // namespace
+}  // namespace tonus::posture_service

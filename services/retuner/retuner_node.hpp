@@ -1,0 +1,105 @@
+#pragma once
+// tonus-retuner node: arm/impedance (+ robot/state, monitored) -> controller/admittance through
+// admittance::Retuner (spec §2.10), stepped at the servo rate (1 kHz) on the steady clock and
+// published every `publish_every`-th step (100 Hz). LinkStatus from DDS events on arm/impedance:
+// deadline missed -> kDeadlineMissed; liveliness lost or unmatched with no writer left ->
+// kPublisherLost; both cleared by the next impedance sample. Staleness is measured on the steady
+// clock of ARRIVAL (each estimate is re-stamped with its arrival time before Step): the stamps of
+// a replay are sensor time and say nothing about the link's health now.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "admittance/retuner.hpp"
+#include "dds/transport.hpp"
+#include "messages/messages.hpp"
+#include "services/common/service.hpp"
+
+namespace tonus::retuner_service {
+
+struct RetunerNodeConfig {
+  admittance::RetunerConfig retuner;  // law, bounds, rates, fail-safe: docs/admittance.md
+  double servo_rate_hz = 1000.0;      // Hz, Step() rate (the passivity condition uses its period)
+  int publish_every = 10;             // steps per published command (1 kHz / 10 = 100 Hz)
+  double robot_state_max_age_s = 0.1;  // s, robot/state older than this is logged as stale
+  bool IsValid(std::string* why) const;
+};
+
+struct RetunerNodeCounters {
+  uint64_t steps = 0;
+  uint64_t published = 0;
+  uint64_t publish_failures = 0;
+  uint64_t impedances = 0;          // impedance samples taken
+  uint64_t impedances_skipped = 0;  // superseded within one step (only the newest is used)
+  uint64_t deadline_events = 0;
+  uint64_t lost_events = 0;         // liveliness lost / unmatched events that set kPublisherLost
+  uint64_t robot_states = 0;
+  uint64_t overruns = 0;            // steps more than 5 periods late (timer reset)
+  uint64_t unstable_steps = 0;      // retuner steps with stability_ok = false
+  uint64_t unstable_published = 0;  // published sets that failed the check (limited segments)
+  uint64_t segment_limited = 0;     // published sets held back for segment passivity
+  double min_segment_passivity = 1e300;  // N s/m, min published passivity_margin
+};
+
+// What the last published command was built from, for tests and logs.
+struct PublishedSet {
+  int64_t steady_ns = 0;
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d d = Eigen::Matrix3d::Zero();
+};
+
+class RetunerNode {
+ public:
+  RetunerNode(const RetunerNodeConfig& config, dds::Transport& transport,
+              const dds::EndpointOptions& endpoint);
+
+  // Timer loop at servo_rate_hz on the steady clock (sleep_until) until shutdown; returns 0.
+  int Run(service::ShutdownFlag shutdown);
+  // One servo step at now_ns (steady clock, ns): takes the events and samples queued so far
+  // (their arrival time = now_ns), steps the retuner, publishes every publish_every-th step.
+  // Returns the retuner's command of this step.
+  const admittance::AdmittanceCommand& Tick(int64_t now_ns);
+
+  admittance::LinkStatus link() const;
+  const RetunerNodeCounters& counters() const { return counters_; }
+  const RetunerNodeConfig& config() const { return config_; }
+
+  // The message for a command (exposed for tests): mode adaptive only when the retuner is
+  // adaptive (startup and fallback -> fallback), reason "<reason>: <text>".
+  static msg::AdmittanceCommand ToMessage(const admittance::AdmittanceCommand& cmd,
+                                          const admittance::RetunerConfig& config,
+                                          int64_t stamp_ns);
+  // Passivity of the linearly interpolated segment between two published sets T s apart:
+  // min over both ends of lambda_min(D - (M_b - M_a)/(2T)). The condition is affine in the
+  // interpolation parameter, so holding at both ends holds on the whole segment (N s/m).
+  static double SegmentPassivity(const PublishedSet& a, const PublishedSet& b);
+  // Replaces b's set by a + s (b - a) with the largest s in [0, 1] for which the segment a -> b
+  // keeps lambda_min(D - (M_b - M_a)/(2T)) >= (1 - fraction) lambda of D_a at both ends; returns
+  // s. A convex combination of two sets within the linear bounds stays within them.
+  static double LimitSegment(const PublishedSet& a, PublishedSet* b, double fraction);
+
+ private:
+  void DrainEvents();
+
+  RetunerNodeConfig config_;
+  dds::Transport& transport_;
+  admittance::Retuner retuner_;
+  std::unique_ptr<dds::Subscriber<msg::ArmImpedance>> impedance_sub_;
+  std::unique_ptr<dds::Subscriber<msg::RobotState>> robot_sub_;
+  std::unique_ptr<dds::Publisher<msg::AdmittanceCommand>> publisher_;
+  bool deadline_missed_ = false;
+  bool publisher_lost_ = false;
+  int64_t last_robot_arrival_ns_ = 0;
+  bool robot_seen_ = false;
+  bool robot_stale_logged_ = false;
+  admittance::AdmittanceCommand last_cmd_;
+  PublishedSet last_published_;
+  bool published_once_ = false;
+  int since_publish_ = 0;
+  admittance::Mode last_mode_ = admittance::Mode::kStartup;
+  admittance::Reason last_reason_ = admittance::Reason::kNoEstimateYet;
+  RetunerNodeCounters counters_;
+};
+
+}  // namespace tonus::retuner_service
