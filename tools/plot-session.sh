@@ -22,13 +22,13 @@ set multiplot layout 2,1 title 'Tonus live pipeline on the bundled recording: pr
 set ylabel 'endpoint stiffness [N/m]'
 set grid
 set key outside right
-plot '$dir/stiffness.csv' using ((\$3-t0)/1e9):(\$17 ? \$4 : NaN) every ::1 with lines lw 2 title 'K_{xx}', \
-     '' using ((\$3-t0)/1e9):(\$17 ? \$8 : NaN) every ::1 with lines lw 2 title 'K_{yy}', \
-     '' using ((\$3-t0)/1e9):(\$17 ? \$12 : NaN) every ::1 with lines lw 2 title 'K_{zz}', \
-     '' using ((\$3-t0)/1e9):(\$17 ? \$5 : NaN) every ::1 with lines lw 1 title 'K_{xy}'
+plot '$dir/stiffness.csv' using ((\$3-t0)/1e9):(\$17 > 0.5 ? \$4 : NaN) every ::1 with lines lw 2 title 'K_{xx}', \
+     '' using ((\$3-t0)/1e9):(\$17 > 0.5 ? \$8 : NaN) every ::1 with lines lw 2 title 'K_{yy}', \
+     '' using ((\$3-t0)/1e9):(\$17 > 0.5 ? \$12 : NaN) every ::1 with lines lw 2 title 'K_{zz}', \
+     '' using ((\$3-t0)/1e9):(\$17 > 0.5 ? \$5 : NaN) every ::1 with lines lw 1 title 'K_{xy}'
 set ylabel 'co-activation p [-]'
 set xlabel 'time since the first estimate arrived [s]'
-plot '$dir/coactivation.csv' using ((\$3-t0)/1e9):(\$9 ? \$4 : NaN) every ::1 with lines lw 1 title 'p (eq. 3.20)'
+plot '$dir/coactivation.csv' using ((\$3-t0)/1e9):(\$9 > 0.5 ? \$4 : NaN) every ::1 with lines lw 1 title 'p (eq. 3.20)'
 unset multiplot
 set output '$out/admittance.png'
 set multiplot layout 2,1 title 'Admittance retuning: robot damping D_d (principal axes of K_H)'

@@ -25,11 +25,14 @@ struct ProposedModelOptions {
   arm::Endpoint endpoint = arm::Endpoint::kPalm;  // where K_C acts (spec §2.1 default: palm)
   bool compute_6x6 = false;                        // also the 6x6 from the geometric Jacobian
   // Manipulability sqrt(det(J J^T)) of the 3x7 position Jacobian [m^3] below which the
-  // pseudo-inverse is damped. Planar postures 10-40 cm in front of the shoulder have 3-5e-2 m^3;
-  // q_init itself is singular (0: joints 1 and 3 aligned, no horizontal shoulder swing).
-  double min_manipulability = 1e-3;
-  // Largest damping lambda [m] of the damped least squares (reached at zero manipulability).
-  double max_damping = 0.02;
+  // pseudo-inverse is damped and the estimate flagged degraded. The thesis' trial postures have
+  // 0.021-0.054 m^3; q_init itself is singular (0: joints 1 and 3 aligned, no horizontal shoulder
+  // swing) and a noisy posture near it reaches 1e-3-1e-2 with endpoint stiffness of 1e5-1e6 N/m
+  // along the singular direction: 0.01 flags those and none of the trials.
+  double min_manipulability = 1e-2;
+  // Largest damping lambda [m] of the damped least squares (reached at zero manipulability):
+  // bounds |J+| by 1 / (2 lambda) = 10 /m along a singular direction.
+  double max_damping = 0.05;
   // Same two for the 6x7 geometric Jacobian (mixed units, m^3 rad^3 / m^0).
   double min_manipulability_6 = 1e-5;
   double max_damping_6 = 0.02;

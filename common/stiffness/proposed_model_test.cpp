@@ -46,7 +46,7 @@ TEST(ProposedModel, ReproducesAJointStiffnessBuiltFromACartesianOne) {
     arm::PositionJacobian j;
     arm::PointJacobian(frames, arm::EndpointPoint(frames, arm::Endpoint::kPalm), &j);
     const double w = std::sqrt((j * j.transpose()).determinant());
-    if (w < 10 * model.options.min_manipulability) continue;
+    if (w < 1.5 * model.options.min_manipulability) continue;
     const Matrix3 k_target = RandomSpd(rng);
     model.kbar_j = j.transpose() * k_target * j;
     for (double p : {0.0, 0.7}) {
@@ -60,7 +60,7 @@ TEST(ProposedModel, ReproducesAJointStiffnessBuiltFromACartesianOne) {
     }
     ++checked;
   }
-  EXPECT_GT(checked, 200);
+  EXPECT_GT(checked, 100);
 }
 
 TEST(ProposedModel, SixBySixReproducesACartesianOneAndDiffersFromThe3x3Corner) {
@@ -150,9 +150,13 @@ TEST(ProposedModel, NearSingularPostureIsBoundedContinuousAndDegraded) {
     ASSERT_TRUE(out.valid);
     ASSERT_TRUE(out.k.allFinite());
     saw_degraded |= out.degraded;
-    if (out.degraded) EXPECT_FALSE(out.reason.empty());
+    if (out.degraded) {
+      EXPECT_FALSE(out.reason.empty());
+    }
     EXPECT_LT(out.k.norm(), 1e6);
-    if (k > 0) EXPECT_LT((out.k - previous).norm(), 0.05 * (1.0 + out.k.norm()) + 50.0) << k;
+    if (k > 0) {
+      EXPECT_LT((out.k - previous).norm(), 0.05 * (1.0 + out.k.norm()) + 50.0) << k;
+    }
     previous = out.k;
   }
   EXPECT_TRUE(saw_degraded);

@@ -40,6 +40,17 @@ Eigen::Vector3d Palm(const JointVector& q) {
   return f.palm();
 }
 
+double Manipulability(const JointVector& q) {
+  const double h = 1e-6;
+  Eigen::Matrix<double, 3, 7> j;
+  for (int k = 0; k < 7; ++k) {
+    JointVector d = JointVector::Zero();
+    d[k] = h;
+    j.col(k) = (Palm(q + d) - Palm(q - d)) / (2 * h);
+  }
+  return std::sqrt((j * j.transpose()).determinant());
+}
+
 // K_C = J+^T [c Kbar - G] J+ with G = -Hessian(V) + d(J^T f0)/dq, both by central differences.
 Eigen::Matrix3d Oracle(const JointVector& q, double c, const arm::JointMatrix& kbar,
                        const Eigen::Vector3d& f0) {
@@ -111,8 +122,13 @@ struct Fixture {
     in.precision(17);
     in << "t,q1,q2,q3,q4,q5,q6,q7,p,fx,fy,fz\n";
     for (int row = 0; row < 6; ++row) {
-      JointVector qi = arm::InitialConfiguration();
-      for (int k = 0; k < 7; ++k) qi[k] += 0.4 * u(rng);
+      // Well away from singular postures (manipulability > 0.02 m^3, twice the estimator's
+      // damping threshold), where the plain pseudo-inverse of the oracle applies.
+      JointVector qi;
+      do {
+        qi = arm::InitialConfiguration();
+        for (int k = 0; k < 7; ++k) qi[k] += 0.6 * u(rng);
+      } while (Manipulability(qi) < 0.02);
       const double pi = 0.3 * row;
       const Eigen::Vector3d fi = row % 2 ? Eigen::Vector3d(3 * u(rng), 3 * u(rng), 3 * u(rng))
                                          : Eigen::Vector3d::Zero();
@@ -156,7 +172,7 @@ TEST(CliEstimate, MatchesIndependentComputation) {
         EXPECT_NEAR(out.rows[row][1 + 3 * i + j], expected(i, j), 1e-4 * expected.norm())
             << "row " << row << " k" << "xyz"[i] << "xyz"[j];
     EXPECT_EQ(out.rows[row][11], 1.0);
-    EXPECT_DOUBLE_EQ(out.rows[row][0], 0.01 * row);
+    EXPECT_DOUBLE_EQ(out.rows[row][0], 0.01 * static_cast<double>(row));
   }
 }
 
