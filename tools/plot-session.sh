@@ -21,12 +21,17 @@ set output '$out/stiffness.png'
 set multiplot layout 2,1 title 'Tonus live pipeline on the bundled recording: proposed model (eq. 3.12)'
 set ylabel 'endpoint stiffness [N/m]'
 set grid
+# Near the singular q_init (calibration hold, MVC) the estimate runs to 1e5 N/m: clip the view.
+set yrange [-3000:8000]
+set label 1 'clipped at 8000 N/m' at graph 0.02, graph 0.95
 set key outside right
 plot '$dir/stiffness.csv' using ((\$3-t0)/1e9):(\$17 > 0.5 ? \$4 : NaN) every ::1 with lines lw 2 title 'K_{xx}', \
      '' using ((\$3-t0)/1e9):(\$17 > 0.5 ? \$8 : NaN) every ::1 with lines lw 2 title 'K_{yy}', \
      '' using ((\$3-t0)/1e9):(\$17 > 0.5 ? \$12 : NaN) every ::1 with lines lw 2 title 'K_{zz}', \
      '' using ((\$3-t0)/1e9):(\$17 > 0.5 ? \$5 : NaN) every ::1 with lines lw 1 title 'K_{xy}'
 set ylabel 'co-activation p [-]'
+set yrange [*:*]
+unset label 1
 set xlabel 'time since the first estimate arrived [s]'
 plot '$dir/coactivation.csv' using ((\$3-t0)/1e9):(\$9 > 0.5 ? \$4 : NaN) every ::1 with lines lw 1 title 'p (eq. 3.20)'
 unset multiplot
