@@ -232,14 +232,7 @@ int CoactivationNode::Run(service::ShutdownFlag shutdown) {
   while (!shutdown.requested()) {
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
     ProcessPending();
-    dds::StatusEvent event;
-    while (transport_.events().TryPop(&event)) {
-      if (event.kind == dds::StatusKind::kIncompatibleQos ||
-          event.kind == dds::StatusKind::kQueueOverflow)
-        spdlog::warn("coactivation: {} on {}", dds::ToString(event.kind), event.topic.View());
-      else
-        spdlog::debug("coactivation: {} on {}", dds::ToString(event.kind), event.topic.View());
-    }
+    service::LogStatusEvents(transport_, "coactivation");
   }
   if (!processor_ && !mvc_failed_ && config_.mvc_mode == MvcMode::kWindow)
     spdlog::warn(

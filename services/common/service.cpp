@@ -124,6 +124,22 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
   }
 }
 
+std::size_t LogStatusEvents(dds::Transport& transport, const char* who) {
+  std::size_t n = 0;
+  dds::StatusEvent event;
+  while (transport.events().TryPop(&event)) {
+    ++n;
+    if (event.kind == dds::StatusKind::kIncompatibleQos ||
+        event.kind == dds::StatusKind::kQueueOverflow)
+      spdlog::warn("{}: {} on {} (count {})", who, dds::ToString(event.kind), event.topic.View(),
+                   event.total_count);
+    else
+      spdlog::debug("{}: {} on {} (count {})", who, dds::ToString(event.kind), event.topic.View(),
+                    event.total_count);
+  }
+  return n;
+}
+
 int64_t SteadyNowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::steady_clock::now().time_since_epoch())

@@ -98,6 +98,11 @@ using Run = std::function<int(const ServiceContext&)>;
 int RunService(int argc, char** argv, const std::string& name, const std::string& description,
                const AddFlags& add_flags, const Run& run);
 
+// Logs the transport's pending middleware status events: incompatible QoS and queue overflow
+// as warnings (they mean lost or unmatched data), everything else at debug. `who` prefixes the
+// line. Never throws; returns how many events were drained.
+std::size_t LogStatusEvents(dds::Transport& transport, const char* who);
+
 // Monotonic and wall clocks as int64 ns (services stamp with the sensor's time, not these,
 // except where a message originates: acquisition, the robot simulator).
 int64_t SteadyNowNs();

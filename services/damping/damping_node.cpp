@@ -181,11 +181,7 @@ void DampingNode::Emit(const msg::ArmStiffness& s) {
 int DampingNode::Run(service::ShutdownFlag shutdown) {
   while (!shutdown.requested()) {
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
-    dds::StatusEvent ev;
-    while (transport_.events().TryPop(&ev)) {
-      if (ev.kind == dds::StatusKind::kQueueOverflow || ev.kind == dds::StatusKind::kIncompatibleQos)
-        spdlog::warn("{} on {} (count {})", dds::ToString(ev.kind), ev.topic.View(), ev.total_count);
-    }
+    service::LogStatusEvents(transport_, "damping");
     ProcessPending();
   }
   Release(true);

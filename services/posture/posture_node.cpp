@@ -432,14 +432,7 @@ int PostureNode::Run(service::ShutdownFlag shutdown) {
       hold_back_ = false;  // a stall: stop holding streams back (pair with what there is)
       Flush();
     }
-    dds::StatusEvent event;
-    while (transport_.events().TryPop(&event)) {
-      if (event.kind == dds::StatusKind::kIncompatibleQos ||
-          event.kind == dds::StatusKind::kQueueOverflow)
-        spdlog::warn("posture: {} on {}", dds::ToString(event.kind), event.topic.View());
-      else
-        spdlog::debug("posture: {} on {}", dds::ToString(event.kind), event.topic.View());
-    }
+    service::LogStatusEvents(transport_, "posture");
   }
   Flush();
   spdlog::info(

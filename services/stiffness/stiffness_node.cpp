@@ -217,11 +217,7 @@ int StiffnessNode::Run(service::ShutdownFlag shutdown) {
   while (!shutdown.requested()) {
     // Wakes on any sample or event; 20 ms bounds the shutdown latency.
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
-    dds::StatusEvent ev;
-    while (transport_.events().TryPop(&ev)) {
-      if (ev.kind == dds::StatusKind::kQueueOverflow || ev.kind == dds::StatusKind::kIncompatibleQos)
-        spdlog::warn("{} on {} (count {})", dds::ToString(ev.kind), ev.topic.View(), ev.total_count);
-    }
+    service::LogStatusEvents(transport_, "stiffness");
     ProcessPending();
   }
   // End of input (e.g. replay finished and we are stopped): publish what is still held.
