@@ -1,10 +1,2 @@
 # services/common first: it defines tonus_service and tonus_service_executable().
-add_subdirectory(common)
-file(GLOB _subdirs RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
-list(SORT _subdirs)
-foreach(_sub_cmake ${_subdirs})
-  get_filename_component(_sub_dir ${_sub_cmake} DIRECTORY)
-  if(NOT _sub_dir STREQUAL "common")
-    add_subdirectory(${_sub_dir})
-  endif()
-endforeach()
+tonus_add_subdirectories(FIRST common)

@@ -1,6 +1,2 @@
-file(GLOB _subdirs RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
-list(SORT _subdirs)
-foreach(_sub_cmake ${_subdirs})
-  get_filename_component(_sub_dir ${_sub_cmake} DIRECTORY)
-  add_subdirectory(${_sub_dir})
-endforeach()
+# Tests of the command-line contracts and multi-process integration tests.
+tonus_add_subdirectories()

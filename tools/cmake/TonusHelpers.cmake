@@ -30,3 +30,21 @@ function(tonus_test)
   set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
+
+# tonus_add_subdirectories([FIRST dir...] [EXCEPT dir...]): every subdirectory of the current one
+# that has a CMakeLists.txt, sorted, the FIRST ones before the rest (they define what the others
+# use). Target links between them resolve by name, so the order matters only for functions.
+function(tonus_add_subdirectories)
+  cmake_parse_arguments(ARG "" "" "FIRST;EXCEPT" ${ARGN})
+  foreach(_dir ${ARG_FIRST})
+    add_subdirectory(${_dir})
+  endforeach()
+  file(GLOB _cmakes RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
+  list(SORT _cmakes)
+  foreach(_cmake ${_cmakes})
+    get_filename_component(_dir ${_cmake} DIRECTORY)
+    if(NOT _dir IN_LIST ARG_FIRST AND NOT _dir IN_LIST ARG_EXCEPT)
+      add_subdirectory(${_dir})
+    endif()
+  endforeach()
+endfunction()
