@@ -95,7 +95,6 @@ int main(int argc, char** argv) {
       if (max_issues < 0) reader.Fail("read.max_issues_kept", "must be >= 0");
       read.max_issues_kept = static_cast<std::size_t>(max_issues);
     }
-    reader.Ignore("");  // Finish() flags an empty root mapping (no --config) as field ''
     reader.Finish();
     if (speed != 0.0) config.speed = speed;
     if (max_speed) config.max_speed = true;

@@ -45,7 +45,6 @@ int main(int argc, char** argv) {
       config.bag.messages_per_transaction = static_cast<std::size_t>(per_transaction);
     }
     reader.Bool("bag.synchronous", &config.bag.synchronous);
-    reader.Ignore("");  // Finish() flags an empty root mapping (no --config) as field ''
     reader.Finish();
     if (duration_s >= 0.0) config.duration_s = duration_s;
     std::string why;

@@ -82,6 +82,10 @@ void ConfigReader::Fail(const std::string& path, const std::string& problem) con
   throw ConfigError(Where(name_, Lookup(path)) + ": field '" + path + "': " + problem);
 }
 
+void ConfigReader::FailValidation(const std::string& why) const {
+  Fail(why.substr(0, why.find(' ')), why);
+}
+
 void ConfigReader::Ignore(const std::string& path) { consumed_.insert(path); }
 
 bool ConfigReader::Number(const std::string& path, double* value, bool required) {

@@ -56,6 +56,15 @@ class ConfigReader {
 
   // Throws ConfigError naming the field (and value) with `problem`, e.g. from IsValid().
   [[noreturn]] void Fail(const std::string& path, const std::string& problem) const;
+  // Runs config.IsValid(&why) and, when it fails, throws ConfigError for the field its message
+  // starts with (the IsValid convention: "field = value problem"), with the file and, when the
+  // field is in the file, its line.
+  template <class Config>
+  void Validate(const Config& config) const {
+    std::string why;
+    if (!config.IsValid(&why)) FailValidation(why);
+  }
+  [[noreturn]] void FailValidation(const std::string& why) const;
   // Marks a subtree as consumed by someone else (e.g. a nested reader).
   void Ignore(const std::string& path);
   // Throws ConfigError on the first key that no call above consumed.

@@ -76,5 +76,34 @@ TEST(ConfigReader, ErrorsNameFileLineAndField) {
   }, "expected 3 numbers, got 2");
 }
 
+// No --config: an empty mapping, whatever is looked up first, has no unknown field.
+TEST(ConfigReader, EmptyConfigFinishesCleanly) {
+  for (const char* text : {"{}", ""}) {
+    auto r = ConfigReader::FromText(text, "empty");
+    double v = 7;
+    EXPECT_FALSE(r.Number("nested.path", &v));
+    EXPECT_NO_THROW(r.Finish()) << "text '" << text << "'";
+    EXPECT_EQ(v, 7);
+  }
+}
+
+struct Positive {
+  double gain = 1.0;
+  bool IsValid(std::string* why) const {
+    if (gain > 0) return true;
+    *why = "control.gain = " + std::to_string(gain) + " must be > 0";
+    return false;
+  }
+};
+
+TEST(ConfigReader, ValidateNamesFieldAndLine) {
+  auto r = ConfigReader::FromText("control:\n  gain: -2\n", "v.yaml");
+  Positive p;
+  r.Number("control.gain", &p.gain);
+  ExpectMessage([&] { r.Validate(p); }, "v.yaml:2: field 'control.gain': control.gain = -2");
+  p.gain = 3;
+  EXPECT_NO_THROW(r.Validate(p));
+}
+
 }  // namespace
 }  // namespace tonus::config

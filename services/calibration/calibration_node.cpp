@@ -28,13 +28,11 @@ CalibrationNodeConfig ReadConfig(config::ConfigReader& r, const std::string& fla
   CalibrationNodeConfig config;
   r.String("calibration_file", &config.calibration_file);
   r.Number("poll_s", &config.poll_s);
-  r.Ignore("");  // ConfigReader::Finish() flags an empty root mapping as field '' (reported)
   r.Finish();
   if (!flag.empty()) config.calibration_file = flag;
   if (config.calibration_file.empty())
     config.calibration_file = service::DeployDir() + "/config/calibration.yaml";
-  std::string why;
-  if (!config.IsValid(&why)) r.Fail(why.substr(0, why.find(' ')), why);
+  r.Validate(config);
   return config;
 }
 

@@ -271,10 +271,8 @@ CoactivationNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Number("mvc.lead_s", &c.mvc_lead_s);
   r.Number("mvc.quantile", &c.mvc_quantile);
   r.Integer("armband", &c.armband);
-  r.Ignore("");  // ConfigReader::Finish() flags an empty root mapping as field '' (reported)
   r.Finish();
-  std::string why;
-  if (!c.IsValid(&why)) r.Fail(why.substr(0, why.find(' ')), why);
+  r.Validate(c);
   return c;
 }
 

@@ -41,8 +41,7 @@ int main(int argc, char** argv) {
         reader.Integer("pairing.posture_ring", &config.posture_ring);
         reader.Integer("pairing.coactivation_ring", &config.coactivation_ring);
         reader.Finish();
-        std::string why;
-        if (!config.IsValid(&why)) throw config::ConfigError(reader.name() + ": " + why);
+        reader.Validate(config);
         if (table_path.empty()) table_path = config_table;
         if (table_path.empty()) table_path = service::DeployDir() + "/config/damping_table.yaml";
         damping::DampingTable table = damping::ReadDampingTable(table_path);

@@ -490,10 +490,8 @@ PostureNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Number("rates.imu_hz", &c.imu_rate_hz);
   r.Number("rates.robot_hz", &c.robot_rate_hz);
   r.Number("pairing.max_wait_s", &c.max_wait_s);
-  r.Ignore("");  // ConfigReader::Finish() flags an empty root mapping as field '' (reported)
   r.Finish();
-  std::string why;
-  if (!c.IsValid(&why)) r.Fail(why.substr(0, why.find(' ')), why);
+  r.Validate(c);
   return c;
 }
 

@@ -56,15 +56,12 @@ int main(int argc, char** argv) {
       [&](const service::ServiceContext& ctx) {
         retuner_service::RetunerNodeConfig config;
         auto reader = ctx.OpenConfig();
-        // Top-level keys first: a nested path as the first lookup on an empty mapping made
-        // ConfigReader::Finish() report "field '': unknown field" (common/config, reported).
         reader.Number("servo_rate_hz", &config.servo_rate_hz);
         reader.Integer("publish_every", &config.publish_every);
         reader.Number("robot_state_max_age_s", &config.robot_state_max_age_s);
         ReadRetunerConfig(reader, &config.retuner);
         reader.Finish();
-        std::string why;
-        if (!config.IsValid(&why)) throw config::ConfigError(reader.name() + ": " + why);
+        reader.Validate(config);
         auto transport = ctx.MakeTransport();
         retuner_service::RetunerNode node(config, *transport, ctx.Endpoint<msg::ArmImpedance>());
         spdlog::info("retuner: {} Hz steps, command every {} steps, loop delay {} s",

@@ -20,8 +20,6 @@ int main(int argc, char** argv) {
       [&](const service::ServiceContext& ctx) {
         robotsim_service::RobotsimNodeConfig config;
         auto reader = ctx.OpenConfig();
-        // Top-level keys first: a nested path as the first lookup on an empty mapping made
-        // ConfigReader::Finish() report "field '': unknown field" (common/config, reported).
         reader.Number("publish_rate_hz", &config.publish_rate_hz);
         std::string scenario = "default";
         reader.Choice("scenario.name", {"default"}, &scenario);
@@ -44,8 +42,7 @@ int main(int argc, char** argv) {
         reader.Finish();
         if (!trace_csv.empty()) config.trace_csv = trace_csv;
         sc.retuner.stability.loop_delay_s = sc.robot.loop_delay_s;
-        std::string why;
-        if (!config.IsValid(&why)) throw config::ConfigError(reader.name() + ": " + why);
+        reader.Validate(config);
         auto transport = ctx.MakeTransport();
         robotsim_service::RobotsimNode node(config, *transport, ctx.Endpoint<msg::ArmImpedance>());
         spdlog::info("robotsim: scenario '{}' {} s, loop delay {} s, controller {}, true impedance {}",

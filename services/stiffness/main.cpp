@@ -37,8 +37,7 @@ int main(int argc, char** argv) {
         std::string config_calibration;
         reader.String("calibration_file", &config_calibration);
         reader.Finish();
-        std::string why;
-        if (!config.IsValid(&why)) throw config::ConfigError(reader.name() + ": " + why);
+        reader.Validate(config);
         if (calibration_path.empty()) calibration_path = config_calibration;
         std::optional<calibration::CalibrationFile> cal;
         if (!calibration_path.empty()) cal = calibration::LoadCalibration(calibration_path);
