@@ -28,4 +28,5 @@ pairing:
   pending_capacity: 64          # stiffness messages held at most
   posture_ring: 1024            # postures kept (20 s at 50 Hz: in a lossless replay the
                                 # stiffness stream can lag the postures by the MVC phase, ~5 s)
-  coactivation_ring: 512        # coactivation samples kept (2.5 s at 200 Hz)
+  coactivation_ring: 4096       # coactivation samples kept (20 s at 200 Hz: in a lossless replay
+                                # ~5 s of them arrive at once after the MVC phase, ahead of postures)

@@ -24,5 +24,6 @@ pairing:
   max_hold_s: 0.2               # s, 10 posture periods at 50 Hz; bounds the added latency
   max_coactivation_age_s: 0.1   # s, an older paired coactivation makes the estimate invalid
   pending_capacity: 64          # postures held at most (50 Hz x 0.2 s = 10; room for bursts)
-  coactivation_ring: 512        # coactivation samples kept (2.5 s at 200 Hz)
+  coactivation_ring: 4096       # coactivation samples kept (20 s at 200 Hz: in a lossless replay
+                                # ~5 s of them arrive at once after the MVC phase, ahead of postures)
   robot_state_ring: 512         # robot states kept for use_robot_wrench (0.5 s at 1 kHz)

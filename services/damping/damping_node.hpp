@@ -31,7 +31,7 @@ struct DampingNodeConfig {
   double max_coactivation_age_s = 0.1;  // s, older paired coactivation -> impedance invalid
   int pending_capacity = 64;
   int posture_ring = 1024;      // 50 Hz: 20 s (a lossless replay can run postures ~5 s ahead)
-  int coactivation_ring = 512;  // 200 Hz: 2.5 s
+  int coactivation_ring = 4096;  // 200 Hz: 20 s (the post-MVC burst of a lossless replay)
   bool IsValid(std::string* why) const;
 };
 

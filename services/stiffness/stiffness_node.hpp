@@ -32,7 +32,8 @@ struct StiffnessNodeConfig {
   // s, the paired coactivation may be at most this much older than the posture (else invalid).
   double max_coactivation_age_s = 0.1;
   int pending_capacity = 64;       // postures held at most (50 Hz x 0.2 s = 10; room for bursts)
-  int coactivation_ring = 512;     // coactivation samples kept (200 Hz: 2.5 s)
+  int coactivation_ring = 4096;    // coactivation samples kept (200 Hz: 20 s; a lossless replay
+                                   // releases ~5 s of them at once after the MVC phase)
   int robot_state_ring = 512;      // robot states kept (for use_robot_wrench)
   bool IsValid(std::string* why) const;
 };
