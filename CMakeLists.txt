@@ -13,9 +13,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
-# Where the workplace's shared data (thesis tables, Myo recordings) lives: beside the clone.
-set(TONUS_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH "Directory holding data/ and docs/")
-get_filename_component(TONUS_SHARED_DIR "${TONUS_SHARED_DIR}" ABSOLUTE)
+# Everything the build, tests and tools read is in this tree (docs/spec.md §6).
+include(tools/cmake/TonusVersion.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)

@@ -378,7 +378,7 @@ TEST(ReplayBundledData, IsWhatTheDocumentedCommandGives) {
   Child synth(
       {kBin + "/tonus", "synthesize", "--output", dir / "s", "--seed", "12345", "--robot-rate",
        "100", "--p5", "-0.2", "0.3", "--p7", "-0.4", "0.3", "--myo-readings",
-       std::string(TONUS_SHARED_DATA_DIR) + "/myo-readings"},
+       std::string(TONUS_DATA_DIR) + "/myo-readings"},
       dir / "out", dir / "err");
   ASSERT_EQ(synth.Wait(60s), 0) << synth.err();
   std::size_t files = 0;

@@ -55,7 +55,7 @@ class TempDir {
 inline recording::SynthesisOptions SmallSessionOptions(const std::string& dir, uint64_t seed) {
   recording::SynthesisOptions o;
   o.output_dir = dir;
-  o.myo_readings_dir = std::string(TONUS_SHARED_DATA_DIR) + "/myo-readings";
+  o.myo_readings_dir = std::string(TONUS_DATA_DIR) + "/myo-readings";
   o.seed = seed;
   o.calibration_hold_s = 0.5;
   o.mvc_s = 0.5;

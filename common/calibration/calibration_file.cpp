@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/csv.hpp"
+#include "core/text_file.hpp"
 
 namespace tonus::calibration {
 namespace {
@@ -159,8 +160,8 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
 }
 
 CalibrationFile LoadCalibration(const std::string& path) {
+  if (auto why = core::WhyUnreadable(path)) throw CalibrationError(core::CannotOpenMessage(path, *why));
   std::ifstream in(path);
-  if (!in) throw CalibrationError(path + ": cannot open calibration file");
   std::stringstream buffer;
   buffer << in.rdbuf();
   return ParseCalibration(buffer.str(), path);

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/text_file.hpp"
+
 namespace tonus::config {
 namespace {
 
@@ -54,8 +56,8 @@ ConfigReader ConfigReader::FromText(const std::string& text, const std::string& 
 }
 
 ConfigReader ConfigReader::FromFile(const std::string& path) {
+  if (auto why = core::WhyUnreadable(path)) throw ConfigError(core::CannotOpenMessage(path, *why));
   std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open configuration file");
   std::stringstream text;
   text << in.rdbuf();
   return FromText(text.str(), path);

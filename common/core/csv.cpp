@@ -1,5 +1,7 @@
 #include "core/csv.hpp"
 
+#include "core/text_file.hpp"
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -41,12 +43,27 @@ bool ParseDouble(const std::string& text, double* value) {
 
 }  // namespace
 
+namespace {
+
+// "<file>[:<line>]: [field '<name>': ]<problem>": no line 0 (the file as a whole) and no field
+// when there is none to name ("" or the legacy "-").
+std::string FormatInputError(const std::string& file, std::size_t line, const std::string& field,
+                             const std::string& problem) {
+  std::string text = file;
+  if (line > 0) text += ":" + std::to_string(line);
+  text += ": ";
+  if (!field.empty() && field != "-") text += "field '" + field + "': ";
+  return text + problem;
+}
+
+}  // namespace
+
 InputError::InputError(const std::string& file, std::size_t line, const std::string& field,
                        const std::string& problem)
-    : std::runtime_error(file + ":" + std::to_string(line) + ": field '" + field + "': " + problem),
+    : std::runtime_error(FormatInputError(file, line, field, problem)),
       file_(file),
       line_(line),
-      field_(field) {}
+      field_(field == "-" ? std::string() : field) {}
 
 std::optional<std::size_t> CsvTable::Find(const std::string& name) const {
   for (std::size_t i = 0; i < header.size(); ++i)
@@ -78,8 +95,7 @@ std::vector<double> ParseNumericFields(const std::string& line, const std::strin
 }
 
 CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& required) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, "-", "cannot open file");
+  std::ifstream in = OpenForReading(path);
   CsvTable table;
   table.file = path;
   std::string line;
@@ -107,12 +123,16 @@ CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& requir
       continue;
     }
     const auto fields = SplitFields(trimmed);
-    if (fields.size() != table.header.size())
-      throw InputError(path, line_number, fields.size() < table.header.size()
-                                              ? table.header[fields.size()]
-                                              : "#" + std::to_string(fields.size()),
-                       "row has " + std::to_string(fields.size()) + " fields, header has " +
-                           std::to_string(table.header.size()));
+    if (fields.size() < table.header.size())
+      throw InputError(path, line_number, table.header[fields.size()],
+                       "missing: the row has " + std::to_string(fields.size()) +
+                           " fields, the header (line " + std::to_string(table.header_line) +
+                           ") has " + std::to_string(table.header.size()) + " columns");
+    if (fields.size() > table.header.size())
+      throw InputError(path, line_number, "",
+                       "the row has " + std::to_string(fields.size()) +
+                           " fields, the header (line " + std::to_string(table.header_line) +
+                           ") names only " + std::to_string(table.header.size()) + " columns");
     std::vector<double> row(fields.size());
     for (std::size_t i = 0; i < fields.size(); ++i)
       if (!ParseDouble(fields[i], &row[i]))
@@ -120,7 +140,7 @@ CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& requir
     table.rows.push_back(std::move(row));
     table.line_numbers.push_back(line_number);
   }
-  if (!have_header) throw InputError(path, line_number, "-", "no header line");
+  if (!have_header) throw InputError(path, 0, "", "no header line (only comments or blank lines)");
   for (const auto& name : required) table.Require(name);
   return table;
 }

@@ -43,6 +43,34 @@ TEST(Csv, ShortRowAndMissingColumnAreRejected) {
   EXPECT_THROW(ReadCsv("/nonexistent/file.csv"), InputError);
 }
 
+std::string MessageOf(const std::string& path) {
+  try {
+    ReadCsv(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no exception)";
+}
+
+TEST(Csv, RowLengthMessagesNameTheMissingColumnOrTheExtraField) {
+  const auto short_row = WriteTemp("short2.csv", "# c\nt,x,y\n0,1\n");
+  EXPECT_EQ(MessageOf(short_row), short_row + ":3: field 'y': missing: the row has 2 fields, the "
+                                              "header (line 2) has 3 columns");
+  const auto long_row = WriteTemp("long.csv", "t,x\n0,1,2\n");
+  EXPECT_EQ(MessageOf(long_row),
+            long_row + ":2: the row has 3 fields, the header (line 1) names only 2 columns");
+  const auto empty = WriteTemp("empty.csv", "# only a comment\n");
+  EXPECT_EQ(MessageOf(empty), empty + ": no header line (only comments or blank lines)");
+}
+
+TEST(Csv, InputErrorOmitsLineZeroAndEmptyField) {
+  EXPECT_STREQ(InputError("f.csv", 0, "", "p").what(), "f.csv: p");
+  EXPECT_STREQ(InputError("f.csv", 0, "-", "p").what(), "f.csv: p");
+  EXPECT_STREQ(InputError("f.csv", 4, "", "p").what(), "f.csv:4: p");
+  EXPECT_STREQ(InputError("f.csv", 4, "x", "p").what(), "f.csv:4: field 'x': p");
+  EXPECT_EQ(InputError("f.csv", 4, "-", "p").field(), "");
+}
+
 TEST(Csv, NonFiniteIsParsedThenRejectedOnRequest) {
   const CsvTable table = ReadCsv(WriteTemp("nan.csv", "t,x\n0,nan\n"));
   EXPECT_TRUE(std::isnan(table.rows[0][1]));

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/csv.hpp"
+#include "core/text_file.hpp"
 
 namespace tonus::damping {
 namespace {
@@ -165,7 +166,7 @@ void WriteDampingTable(const std::string& path, const DampingTable& table) {
 DampingTable ReadDampingTable(const std::string& path) {
   DampingTable t;
   try {
-    const YAML::Node root = YAML::LoadFile(path);
+    const YAML::Node root = YAML::Load(core::ReadTextFile(path));
     if (!root["format"] || root["format"].as<std::string>() != "tonus-damping-table")
       throw std::runtime_error(path + ": key 'format': expected 'tonus-damping-table'");
     if (const YAML::Node md = root["metadata"]) {

@@ -7,9 +7,7 @@ tonus_library(NAME tonus_dds
 # tonus-dds-ping (build/bin): one-hop round-trip latency, spawns its own pong peer.
 add_executable(tonus-dds-ping ping_main.cpp)
 target_compile_options(tonus-dds-ping PRIVATE ${TONUS_WARNINGS})
-target_link_libraries(tonus-dds-ping PRIVATE tonus_dds CLI11::CLI11)
-target_compile_definitions(tonus-dds-ping PRIVATE
-  TONUS_DEFAULT_PROFILES="${PROJECT_SOURCE_DIR}/deploy/qos/tonus_profiles.xml")
+target_link_libraries(tonus-dds-ping PRIVATE tonus_dds tonus_core CLI11::CLI11)
 
 # Tests: same as tonus_test() but ctest names get the prefix "dds_" (ctest -R dds_).
 function(tonus_dds_gtest name)

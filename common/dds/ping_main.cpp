@@ -9,6 +9,8 @@
 #include <csignal>
 #include <cstdio>
 
+#include "core/layout.hpp"
+#include "core/version.hpp"
 #include "dds/ping.hpp"
 #include "dds/transport.hpp"
 
@@ -28,7 +30,9 @@ int main(int argc, char** argv) {
   CLI::App app{"tonus-dds-ping: one-hop DDS round-trip latency (p50/p99, microseconds)"};
   tonus::dds::PingOptions o;
   o.dds.domain_id = 47;
-  o.dds.profiles_xml = TONUS_DEFAULT_PROFILES;
+  o.dds.profiles_xml = tonus::core::Shipped().profiles_xml;
+  app.set_version_flag("--version", tonus::core::VersionLine("tonus-dds-ping"),
+                       "print the version and the git revision built from, and exit");
   o.dds.participant_profile = tonus::dds::kParticipantShm;
   std::string role = "both", transport = "profile";
   app.add_option("--role", role, "both (spawn a pong child), ping or pong")

@@ -5,12 +5,12 @@
 #include <stdexcept>
 
 #include "core/csv.hpp"
+#include "core/text_file.hpp"
 
 namespace tonus::emg {
 
 MyoRecording ReadMyoReadings(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw core::InputError(path, 0, "-", "cannot open file");
+  std::ifstream in = core::OpenForReading(path);
   MyoRecording rec;
   rec.file = path;
   std::string line;

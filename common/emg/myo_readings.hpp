@@ -1,6 +1,6 @@
 #pragma once
 // Reader for the "myo-readings" text recordings
-// (../shared/data/myo-readings/<session>/<label>.txt): one sample per line, the eight raw EMG
+// (deploy/data/myo-readings/<session>/<label>.txt): one sample per line, the eight raw EMG
 // channels of a Myo armband as signed bytes (-128..127) then an integer gesture label (0 = rest),
 // comma separated, no header, no timestamps, nominally 200 Hz. CRLF line endings and a missing
 // final newline are accepted; blank lines are skipped.

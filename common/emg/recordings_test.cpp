@@ -1,4 +1,4 @@
-// The co-activation pipeline on real Myo recordings (../shared/data/myo-readings, MIT licence):
+// The co-activation pipeline on real Myo recordings (deploy/data/myo-readings, MIT licence):
 // does the envelope follow the rest/gesture labels, and is the normalised output independent of
 // the signal's scale? These are forearm muscles, not biceps/triceps: the two most active
 // channels of each gesture stand in for them.
@@ -18,7 +18,7 @@
 namespace tonus::emg {
 namespace {
 
-const std::string kDir = std::string(TONUS_SHARED_DATA_DIR) + "/myo-readings/right-10000-1/";
+const std::string kDir = std::string(TONUS_DATA_DIR) + "/myo-readings/right-10000-1/";
 constexpr std::int64_t kPeriodNs = 5'000'000;  // 200 Hz
 // Samples left out at both ends of each labelled block: 0.5 s. The subject follows a cue (a
 // reaction time of a few hundred ms) and the envelope lags by the low-pass and the window

@@ -268,7 +268,7 @@ TEST(FittingValidation, DuplicatesErrorPolicyAndDrop) {
 }
 
 TEST(FittingData, ThesisTableDuplicatesAreFound) {
-  const TrialTable t = ReadTrials(std::string(TONUS_SHARED_DATA_DIR) + "/thesis_table_4_1.csv");
+  const TrialTable t = ReadTrials(std::string(TONUS_DATA_DIR) + "/thesis_table_4_1.csv");
   const auto groups = FindDuplicateMeasurements(t);
   ASSERT_EQ(groups.size(), 4u);  // P2/P3 at 25, 50, 75 %; P4/P5 at 0 %
   EXPECT_EQ(t.rows[groups[3][0]].posture, 4);

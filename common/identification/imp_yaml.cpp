@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/csv.hpp"
+#include "core/text_file.hpp"
 
 namespace tonus::identification {
 namespace {
@@ -111,7 +112,7 @@ void WriteImpedanceYaml(const std::string& path, const IdentifyResult& result,
 IdentifyResult ReadImpedanceYaml(const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(core::ReadTextFile(path));
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(path + ": " + e.what());
   }

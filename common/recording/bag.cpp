@@ -10,6 +10,7 @@
 #include <unordered_set>
 
 #include "core/csv.hpp"
+#include "core/text_file.hpp"
 
 namespace tonus::recording {
 namespace {
@@ -266,7 +267,7 @@ std::string BagMetadataToYaml(const BagMetadata& m) {
 BagMetadata ReadBagMetadata(const std::string& path) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(core::ReadTextFile(path));
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(path + ": cannot read metadata: " + e.what());
   }

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/csv.hpp"
+#include "core/text_file.hpp"
 
 namespace tonus::recording {
 
@@ -79,7 +80,7 @@ bool IsBlankOrComment(const std::string& line) {
 RowReader::RowReader(const std::string& path, const std::vector<std::string>& columns,
                      const ReadOptions& options, ReadReport* report)
     : path_(path), columns_(columns), options_(options), report_(report), in_(path) {
-  if (!in_) throw core::InputError(path, 0, "", "cannot open file");
+  core::RequireReadable(path);
   while (std::getline(in_, line_)) {
     ++line_number_;
     if (IsBlankOrComment(line_)) continue;

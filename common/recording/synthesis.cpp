@@ -12,6 +12,7 @@
 
 #include "arm/planar_ik.hpp"
 #include "core/csv.hpp"
+#include "core/text_file.hpp"
 #include "recording/myo_csv.hpp"
 #include "recording/robot_state_csv.hpp"
 
@@ -30,8 +31,7 @@ using Sample = std::array<int8_t, kEmgChannels>;
 // Reads a myo-readings text file: 8 int8 channels then a label per line, no header.
 void ReadMyoReadings(const std::string& path, std::vector<Sample>* samples,
                      std::vector<int>* labels) {
-  std::ifstream in(path);
-  if (!in) throw core::InputError(path, 0, "", "cannot open file");
+  std::ifstream in = core::OpenForReading(path);
   std::string line;
   std::size_t number = 0;
   while (std::getline(in, line)) {

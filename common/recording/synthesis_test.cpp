@@ -21,7 +21,7 @@ constexpr double kPi = 3.14159265358979323846;
 SynthesisOptions Options(const std::string& out) {
   SynthesisOptions o;
   o.output_dir = out;
-  o.myo_readings_dir = std::string(TONUS_SHARED_DATA_DIR) + "/myo-readings";
+  o.myo_readings_dir = std::string(TONUS_DATA_DIR) + "/myo-readings";
   return o;
 }
 

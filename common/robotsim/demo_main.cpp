@@ -7,11 +7,14 @@
 
 #include <CLI/CLI.hpp>
 
+#include "core/version.hpp"
 #include "robotsim/scenario.hpp"
 
 int main(int argc, char** argv) {
   using namespace tonus::robotsim;
-  CLI::App app{"Closed-loop admittance retuning demo (simulated arm + robot)"};
+  CLI::App app{"Closed-loop admittance retuning demo (simulated arm + robot)", "tonus-robotsim-demo"};
+  app.set_version_flag("--version", tonus::core::VersionLine("tonus-robotsim-demo"),
+                       "print the version and the git revision built from, and exit");
   std::string out_dir = "robotsim-out";
   double delay_s = 0.03;
   app.add_option("--output", out_dir, "directory for retuned.csv, fixed_low.csv, fixed_high.csv");

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "core/csv.hpp"
+#include "core/text_file.hpp"
 
 namespace tonus::stiffness {
 
@@ -16,8 +17,7 @@ PreviousMethodCoefficients PreviousMethodCoefficients::Thesis() {
 
 PreviousMethodCoefficients PreviousMethodCoefficients::FromCsv(const std::string& path) {
   // The table has a text first column; read it as text rows.
-  std::ifstream probe(path);
-  if (!probe) throw core::InputError(path, 0, "-", "cannot open file");
+  std::ifstream probe = core::OpenForReading(path);
   PreviousMethodCoefficients c;
   bool seen[7] = {false, false, false, false, false, false, false};
   const char* names[7] = {"p00", "p10", "p01", "p20", "p11", "p02", "m"};

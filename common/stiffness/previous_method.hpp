@@ -20,7 +20,7 @@ struct PreviousMethodCoefficients {
   PreviousMethodAxis xx;
   PreviousMethodAxis yy;
 
-  // Reads the `coefficient,xx,yy` table of ../shared/data/thesis_table_4_2.csv; throws
+  // Reads the `coefficient,xx,yy` table of deploy/data/thesis_table_4_2.csv; throws
   // core::InputError naming file, line and field.
   static PreviousMethodCoefficients FromCsv(const std::string& path);
   // The thesis' Table 4.2, for when no file is given.

@@ -22,7 +22,7 @@ TEST(PreviousMethod, MatchesHandComputedValues) {
 
 TEST(PreviousMethod, ReadsTheThesisTable) {
   const auto from_file =
-      PreviousMethodCoefficients::FromCsv(TONUS_SHARED_DATA_DIR "/thesis_table_4_2.csv");
+      PreviousMethodCoefficients::FromCsv(TONUS_DATA_DIR "/thesis_table_4_2.csv");
   const auto thesis = PreviousMethodCoefficients::Thesis();
   const auto a = EstimatePrevious(from_file, {0.15, 0.25}, 33.0);
   const auto b = EstimatePrevious(thesis, {0.15, 0.25}, 33.0);

@@ -4,7 +4,7 @@
 # Estimator: proposed (eq. 3.12, spec §2.6) or previous (eqs. 4.19-4.21, spec §2.7, for comparison;
 # it uses the COC index of the coactivation message).
 method: proposed
-# Coefficients of the previous method (CSV as ../shared/data/thesis_table_4_2.csv); "" = the
+# Coefficients of the previous method (CSV as deploy/data/thesis_table_4_2.csv); "" = the
 # thesis' Table 4.2 built in.
 previous_table: ""
 # Also publish the 6x6 stiffness (k6, has_6x6) from the 6x7 geometric Jacobian (spec §2.6 option).

@@ -31,7 +31,7 @@ CalibrationNodeConfig ReadConfig(config::ConfigReader& r, const std::string& fla
   r.Finish();
   if (!flag.empty()) config.calibration_file = flag;
   if (config.calibration_file.empty())
-    config.calibration_file = service::DeployDir() + "/config/calibration.yaml";
+    config.calibration_file = service::ConfigDir() + "/calibration.yaml";
   r.Validate(config);
   return config;
 }

@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--calibration", calibration_flag,
                        "calibration YAML (default: config calibration_file, else " +
-                           tonus::service::DeployDir() + "/config/calibration.yaml)");
+                           tonus::service::ConfigDir() + "/calibration.yaml)");
       },
       [&](const tonus::service::ServiceContext& ctx) {
         auto reader = ctx.OpenConfig();

@@ -1,5 +1,5 @@
 // Unit tests of the coactivation node over InMemoryTransport with real Myo EMG
-// (../shared/data/myo-readings): the published messages must be exactly what the library gives
+// (deploy/data/myo-readings): the published messages must be exactly what the library gives
 // when run directly on the same samples (fixed MVC, and the MVC window of the session layout).
 #include "services/coactivation/coactivation_node.hpp"
 
@@ -20,7 +20,7 @@ namespace {
 constexpr int64_t kStart = 1'700'000'000'000'000'000;  // ns, as the synthesiser's recordings
 constexpr int64_t kPeriod = 5'000'000;                 // ns, 200 Hz
 
-const std::string kFist = std::string(TONUS_SHARED_DATA_DIR) + "/myo-readings/right-10000-1/7.txt";
+const std::string kFist = std::string(TONUS_DATA_DIR) + "/myo-readings/right-10000-1/7.txt";
 
 std::vector<msg::EmgSample> Samples(const emg::MyoRecording& rec, std::size_t n, uint8_t armband) {
   std::vector<msg::EmgSample> out;

@@ -9,11 +9,9 @@
 #include <fstream>
 #include <iostream>
 
+#include "core/layout.hpp"
+#include "core/version.hpp"
 #include "dds/fastdds_transport.hpp"
-
-#ifndef TONUS_SOURCE_DIR
-#define TONUS_SOURCE_DIR "."
-#endif
 
 namespace tonus::service {
 namespace {
@@ -32,17 +30,13 @@ void InstallSignalHandlers() {
   signal(SIGPIPE, SIG_IGN);
 }
 
-bool Exists(const std::string& path) { return std::ifstream(path).good(); }
-
 }  // namespace
 
-std::string DeployDir() { return std::string(TONUS_SOURCE_DIR) + "/deploy"; }
+std::string ConfigDir() { return core::Shipped().config_dir; }
 
 std::string DefaultProfilesPath() {
   if (const char* env = std::getenv("TONUS_DDS_PROFILES"); env && *env) return env;
-  const std::string tree = DeployDir() + "/qos/tonus_profiles.xml";
-  if (Exists(tree)) return tree;
-  return "/etc/tonus/tonus_profiles.xml";
+  return core::Shipped().profiles_xml;
 }
 
 config::ConfigReader ServiceContext::OpenConfig() const {
@@ -74,6 +68,8 @@ std::unique_ptr<dds::Transport> ServiceContext::MakeTransport() const {
 int RunService(int argc, char** argv, const std::string& name, const std::string& description,
                const AddFlags& add_flags, const Run& run) {
   CLI::App app{description, "tonus-" + name};
+  app.set_version_flag("--version", core::VersionLine("tonus-" + name),
+                       "print the version and the git revision built from, and exit");
   ServiceFlags flags;
   app.add_option("--config", flags.config_path, "service configuration YAML (default: built-in)")
       ->check(CLI::ExistingFile);
@@ -99,10 +95,13 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
+  std::shared_ptr<spdlog::sinks::basic_file_sink_mt> file_sink;
   try {
     std::vector<spdlog::sink_ptr> sinks{std::make_shared<spdlog::sinks::stderr_color_sink_mt>()};
-    if (!flags.log_file.empty())
-      sinks.push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(flags.log_file));
+    if (!flags.log_file.empty()) {
+      file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(flags.log_file);
+      sinks.push_back(file_sink);
+    }
     auto logger = std::make_shared<spdlog::logger>(name, sinks.begin(), sinks.end());
     logger->set_level(spdlog::level::from_str(flags.log_level));
     logger->flush_on(spdlog::level::info);
@@ -118,8 +117,13 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
     spdlog::info("stopped (exit {})", code);
     return code;
   } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
+    // Once on stderr, in the same form as usage errors; the log file (if any) gets it too, but
+    // not the stderr logger, which would print it a second time.
     std::cerr << "tonus-" << name << ": error: " << e.what() << "\n";
+    if (file_sink) {
+      file_sink->log(spdlog::details::log_msg(name, spdlog::level::err, e.what()));
+      file_sink->flush();
+    }
     return 1;
   }
 }

@@ -87,11 +87,12 @@ class ServiceContext {
   ShutdownFlag shutdown_;
 };
 
-// The QoS profiles file: $TONUS_DDS_PROFILES, else deploy/qos/tonus_profiles.xml of the source
-// tree this binary was built from, else /etc/tonus/tonus_profiles.xml.
+// The QoS profiles file: $TONUS_DDS_PROFILES, else the shipped one (core/layout.hpp: the source
+// tree's deploy/qos/ for a build-tree binary, <prefix>/etc/tonus/ for an installed one).
 std::string DefaultProfilesPath();
-// The deploy/ directory of the source tree this binary was built from (for default configs).
-std::string DeployDir();
+// The directory of the shipped configs, calibration.yaml and damping_table.yaml (core/layout.hpp:
+// deploy/config of the source tree, or <prefix>/etc/tonus when installed).
+std::string ConfigDir();
 
 using AddFlags = std::function<void(CLI::App&)>;
 using Run = std::function<int(const ServiceContext&)>;

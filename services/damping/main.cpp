@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         app.add_option("--table", table_path,
                        "damping table YAML (default: config 'table', else " +
-                           service::DeployDir() + "/config/damping_table.yaml)")
+                           service::ConfigDir() + "/damping_table.yaml)")
             ->check(CLI::ExistingFile);
       },
       [&](const service::ServiceContext& ctx) {
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
         reader.Finish();
         reader.Validate(config);
         if (table_path.empty()) table_path = config_table;
-        if (table_path.empty()) table_path = service::DeployDir() + "/config/damping_table.yaml";
+        if (table_path.empty()) table_path = service::ConfigDir() + "/damping_table.yaml";
         damping::DampingTable table = damping::ReadDampingTable(table_path);
         spdlog::info("damping table {} ({} entries, source: {})", table_path,
                      table.entries.size(), table.metadata["source"]);

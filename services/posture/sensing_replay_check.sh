@@ -10,7 +10,7 @@ profiles=$root/deploy/qos/tonus_profiles.xml
 lossless=""; [ "$speed" = "--max-speed" ] && lossless="--lossless"
 mkdir -p "$out"
 [ -f "$out/session/truth.csv" ] || "$build/bin/tonus" synthesize --output "$out/session" \
-  --myo-readings "$root/../shared/data/myo-readings" >/dev/null
+  --myo-readings "$root/deploy/data/myo-readings" >/dev/null
 run=$out/run; rm -rf "$run"; mkdir -p "$run"
 "$build/bin/tonus-posture" --domain 53 $lossless --log-file "$run/posture.log" 2>/dev/null &
 pp=$!

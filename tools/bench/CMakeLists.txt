@@ -9,4 +9,3 @@ target_include_directories(tonus-bench PRIVATE ${PROJECT_SOURCE_DIR} ${orocos_kd
 target_compile_options(tonus-bench PRIVATE ${TONUS_WARNINGS} -Wno-conversion)
 target_link_libraries(tonus-bench PRIVATE CLI11::CLI11 tonus_stiffness ${orocos_kdl_LIBRARIES})
 target_link_libraries(tonus-bench PRIVATE tonus_dds tonus_launch yaml-cpp)
-target_compile_definitions(tonus-bench PRIVATE TONUS_BENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

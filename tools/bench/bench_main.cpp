@@ -2,6 +2,7 @@
 #include <iostream>
 #include <map>
 
+#include "core/version.hpp"
 #include "tools/bench/bench.hpp"
 
 namespace tonus::bench {
@@ -19,6 +20,8 @@ int main(int argc, char** argv) {
   using namespace tonus::bench;
   CLI::App app{"tonus-bench: speed and latency figures of Tonus", "tonus-bench"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", tonus::core::VersionLine("tonus-bench"),
+                       "print the version and the git revision built from, and exit");
   std::map<CLI::App*, BenchRunner> runners;
   for (const auto& entry : BenchRegistry()) {
     CLI::App* sub = app.add_subcommand(entry.name, entry.description);

@@ -18,6 +18,7 @@
 #include <iostream>
 #include <thread>
 
+#include "core/layout.hpp"
 #include "dds/fastdds_transport.hpp"
 #include "dds/ping.hpp"
 #include "tools/bench/bench.hpp"
@@ -26,9 +27,12 @@
 namespace tonus::bench {
 namespace {
 
+// The Tonus binaries beside this one (build/bin, or <prefix>/bin when installed).
+std::string ShippedBin(const std::string& name) { return core::Shipped().bin_dir + "/" + name; }
+
 struct Args {
   int domain = 93;
-  std::string recording = std::string(TONUS_BENCH_SOURCE_DIR) + "/replay/data/session-p5p7";
+  std::string recording = core::Shipped().recordings_dir + "/session-p5p7";
   std::string participant_profile = "tonus_participant_shm";
   double speed = 1.0;
   int ping_samples = 2000;
@@ -40,20 +44,20 @@ const char* const kServices[] = {"calibration", "posture", "coactivation", "stif
 class Pipeline {
  public:
   Pipeline(const Args& args, bool lossless, const std::string& dir) {
-    const std::string deploy = std::string(TONUS_BENCH_SOURCE_DIR) + "/deploy";
+    const std::string config_dir = core::Shipped().config_dir;
     for (const char* name : kServices) {
-      std::vector<std::string> argv = {launch::Bin(std::string("tonus-") + name), "--domain",
+      std::vector<std::string> argv = {ShippedBin(std::string("tonus-") + name), "--domain",
                                        std::to_string(args.domain), "--participant-profile",
                                        args.participant_profile, "--log-level", "warn"};
       // calibration.yaml is the calibration itself; the service's settings have another name.
-      const std::string config = deploy + "/config/" +
+      const std::string config = config_dir + "/" +
                                  (std::string(name) == "calibration" ? "calibration_service" : name) +
                                  ".yaml";
       if (std::ifstream(config).good()) argv.insert(argv.end(), {"--config", config});
       if (std::string(name) == "calibration")
-        argv.insert(argv.end(), {"--calibration", deploy + "/config/calibration.yaml"});
+        argv.insert(argv.end(), {"--calibration", config_dir + "/calibration.yaml"});
       if (std::string(name) == "damping")
-        argv.insert(argv.end(), {"--table", deploy + "/config/damping_table.yaml"});
+        argv.insert(argv.end(), {"--table", config_dir + "/damping_table.yaml"});
       if (lossless) argv.push_back("--lossless");
       processes_.push_back(std::make_unique<launch::ChildProcess>(argv, dir + "/" + name + ".log"));
       if (std::string(name) == "calibration")
@@ -73,7 +77,7 @@ class Pipeline {
 };
 
 std::vector<std::string> ReplayArgs(const Args& args) {
-  return {launch::Bin("tonus-replay"),
+  return {ShippedBin("tonus-replay"),
           "--domain", std::to_string(args.domain),
           "--participant-profile", args.participant_profile,
           "--myo-upper", args.recording + "/upper_arm",
@@ -85,7 +89,7 @@ std::vector<std::string> ReplayArgs(const Args& args) {
 dds::DdsConfig Config(const Args& args) {
   dds::DdsConfig config;
   config.domain_id = args.domain;
-  config.profiles_xml = std::string(TONUS_BENCH_SOURCE_DIR) + "/deploy/qos/tonus_profiles.xml";
+  config.profiles_xml = core::Shipped().profiles_xml;
   config.participant_profile = args.participant_profile;
   config.participant_name = "tonus_bench";
   return config;
@@ -133,7 +137,7 @@ int Run(const Args& args) {
   dds::PingOptions ping;
   ping.dds = Config(args);
   ping.samples = args.ping_samples;
-  const dds::PingResult hop = dds::RunPingWithPongProcess(ping, launch::Bin("tonus-dds-ping"));
+  const dds::PingResult hop = dds::RunPingWithPongProcess(ping, ShippedBin("tonus-dds-ping"));
   std::cout << "dds hop: " << hop.Summary() << "\n";
   // 3. lossless counts at maximum speed
   uint64_t sent = 0, received = 0;

@@ -24,7 +24,7 @@ function(tonus_test)
   target_compile_options(${ARG_NAME} PRIVATE ${TONUS_WARNINGS})
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${ARG_NAME} PRIVATE
-    TONUS_SHARED_DATA_DIR="${TONUS_SHARED_DIR}/data"
+    TONUS_DATA_DIR="${PROJECT_SOURCE_DIR}/deploy/data"
     TONUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TONUS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   set_target_properties(${ARG_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

@@ -10,6 +10,7 @@
 
 #include "calibration/calibration_file.hpp"
 #include "core/csv.hpp"
+#include "core/text_file.hpp"
 #include "fitting/calibrate.hpp"
 #include "tools/tonus/command.hpp"
 
@@ -40,7 +41,7 @@ struct CalibrateArgs {
 arm::ArmParameters LoadArm(const std::string& path, std::string* source) {
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(core::ReadTextFile(path));
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <map>
 
+#include "core/version.hpp"
 #include "tools/tonus/command.hpp"
 
 namespace tonus::cli {
@@ -28,7 +29,8 @@ int main(int argc, char** argv) {
   using namespace tonus::cli;
   CLI::App app{"tonus: human-arm impedance estimation (offline tool)", "tonus"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "tonus 0.1.0");
+  app.set_version_flag("--version", tonus::core::VersionLine("tonus"),
+                       "print the version and the git revision built from, and exit");
   std::string log_level = "warn";
   app.add_option("--log-level", log_level, "trace|debug|info|warn|error|off")
       ->capture_default_str();

@@ -16,6 +16,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "core/layout.hpp"
 #include "recording/synthesis.hpp"
 #include "tools/tonus/command.hpp"
 
@@ -31,15 +32,10 @@ struct SynthesizeArgs {
   std::vector<double> p5, p7;
 };
 
-// The workplace's ../shared/data/myo-readings: $TONUS_SHARED_DATA_DIR/myo-readings, else beside
-// the source tree this binary was built from (<src>/../shared, as the top-level CMakeLists).
+// The shipped Myo recordings: deploy/data/myo-readings of the source tree for a build-tree
+// binary, <prefix>/share/tonus/data/myo-readings for an installed one (core/layout.hpp).
 std::string DefaultMyoReadings() {
-  if (const char* env = std::getenv("TONUS_SHARED_DATA_DIR"); env && *env)
-    return (fs::path(env) / "myo-readings").string();
-  return (fs::path(__FILE__).parent_path() / ".." / ".." / ".." / "shared" / "data" /
-          "myo-readings")
-      .lexically_normal()
-      .string();
+  return (fs::path(core::Shipped().data_dir) / "myo-readings").string();
 }
 
 std::vector<recording::ActivationLevel> ParseLevels(const std::string& text) {
