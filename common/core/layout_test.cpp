@@ -22,7 +22,7 @@ TEST(ShippedFiles, InstalledPrefixIsFoundFromTheExecutable) {
   const fs::path prefix = FreshDir("tonus-prefix-");
   fs::create_directories(prefix / "bin");
   fs::create_directories(prefix / "share" / "tonus");
-  const ShippedFiles f = ResolveShippedFiles((prefix / "bin" / "tonus").string(), "/src");
+  const ShippedFiles f = ResolveShippedFiles((prefix / "bin" / "tonus").string(), "/nonexistent/src");
   EXPECT_TRUE(f.installed);
   EXPECT_EQ(f.prefix, prefix.string());
   EXPECT_EQ(f.config_dir, (prefix / "etc" / "tonus").string());
@@ -35,12 +35,12 @@ TEST(ShippedFiles, InstalledPrefixIsFoundFromTheExecutable) {
 TEST(ShippedFiles, WithoutShareTonusItIsTheBuildTree) {
   const fs::path build = FreshDir("tonus-build-");
   fs::create_directories(build / "bin");
-  const ShippedFiles f = ResolveShippedFiles((build / "bin" / "tonus").string(), "/src/tonus");
+  const ShippedFiles f = ResolveShippedFiles((build / "bin" / "tonus").string(), "/nonexistent/src/tonus");
   EXPECT_FALSE(f.installed);
-  EXPECT_EQ(f.config_dir, "/src/tonus/deploy/config");
-  EXPECT_EQ(f.profiles_xml, "/src/tonus/deploy/qos/tonus_profiles.xml");
-  EXPECT_EQ(f.data_dir, "/src/tonus/deploy/data");
-  EXPECT_EQ(f.recordings_dir, "/src/tonus/replay/data");
+  EXPECT_EQ(f.config_dir, "/nonexistent/src/tonus/deploy/config");
+  EXPECT_EQ(f.profiles_xml, "/nonexistent/src/tonus/deploy/qos/tonus_profiles.xml");
+  EXPECT_EQ(f.data_dir, "/nonexistent/src/tonus/deploy/data");
+  EXPECT_EQ(f.recordings_dir, "/nonexistent/src/tonus/replay/data");
 }
 
 TEST(ShippedFiles, SystemPrefixKeepsConfigurationInEtc) {

@@ -21,7 +21,7 @@
 //   Gyro: the noise-free, drift-free orientation's body rate (deg/s in the CSV). Accelerometer:
 //   specific force (acceleration of the armband's position minus gravity) in the sensor frame (g
 //   in the CSV): 1 g along the sensor's up axis at rest.
-// - EMG (emg_rate_hz): real Myo samples of ../shared/data/myo-readings (MIT licence, copied into
+// - EMG (emg_rate_hz): real Myo samples of deploy/data/myo-readings (MIT licence, copied into
 //   the output): rest = consecutive samples of 0.txt (rest throughout); activation m in [0, 1]
 //   adds round(m * mvc_gain * a) to every channel, a = consecutive samples of the 'fist'
 //   (label 7) segments of 7.txt (0.5 s trimmed at each label change), clamped to int8. The two
@@ -58,7 +58,7 @@ struct ArmbandSynthesis {
 
 struct SynthesisOptions {
   std::string output_dir;             // created if missing; existing files are replaced
-  std::string myo_readings_dir;       // e.g. <shared>/data/myo-readings (holds LICENSE and
+  std::string myo_readings_dir;       // e.g. deploy/data/myo-readings (holds LICENSE and
                                       // right-10000-1/{0,7}.txt); required
   std::string myo_session = "right-10000-1";  // session subdirectory of myo_readings_dir
   uint64_t seed = 12345;
