@@ -5,7 +5,7 @@ Usage: check_self_contained.py SOURCE_DIR [--self-test]
 
 Files checked: `git ls-files` of SOURCE_DIR when it is a git checkout, else every file under it
 except .git/, out/ and build trees (directories holding a CMakeCache.txt). Binary files (a NUL
-byte in the first 8 KiB) are skipped.
+byte in the first 8 KiB) are skipped, and so is tests/repo/ (this rule and its own examples).
 
 A line is refused when it has
   1. "../shared" or the identifier TONUS_SHARED (the workplace folder beside a clone that users
@@ -31,6 +31,7 @@ import sys
 
 ALLOWED_ROOTS = {"bin", "boot", "dev", "etc", "lib", "lib64", "opt", "proc", "run", "sbin", "sys",
                  "tmp", "usr", "var", "tonus", "nonexistent"}
+EXEMPT_DIR = "tests/repo/"
 SHARED = re.compile(r"\.\./shared|TONUS_SHARED")
 CLIMB = re.compile(r"(?<![\w.])((?:\.\.(?:/|(?![\w.])))+)")
 # "/" + a name, preceded by a token start; group 1 = the character before (or empty), 2 = root.
@@ -84,6 +85,8 @@ def problems_in_line(rel_path, line, previous_line=""):
 def check(root):
     failures = []
     for rel in sorted(tracked_files(root)):
+        if rel.startswith(EXEMPT_DIR):
+            continue
         path = os.path.join(root, rel)
         try:
             with open(path, "rb") as f:
