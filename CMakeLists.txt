@@ -15,6 +15,7 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 # Everything the build, tests and tools read is in this tree (docs/spec.md §6).
 include(tools/cmake/TonusVersion.cmake)
+include(tools/cmake/TonusPrograms.cmake)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -38,3 +39,6 @@ add_subdirectory(services)
 add_subdirectory(replay)
 add_subdirectory(tools)
 add_subdirectory(tests)
+
+# Installation and the Debian package (README "Install"; after every target is defined).
+include(tools/cmake/TonusInstall.cmake)
