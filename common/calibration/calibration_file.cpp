@@ -160,7 +160,8 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
 }
 
 CalibrationFile LoadCalibration(const std::string& path) {
-  if (auto why = core::WhyUnreadable(path)) throw CalibrationError(core::CannotOpenMessage(path, *why));
+  if (auto why = core::WhyUnreadable(path))
+    throw CalibrationError(core::CannotOpenMessage(path, *why));
   std::ifstream in(path);
   std::stringstream buffer;
   buffer << in.rdbuf();

@@ -1,7 +1,5 @@
 #include "core/csv.hpp"
 
-#include "core/text_file.hpp"
-
 #include <unistd.h>
 
 #include <cerrno>
@@ -10,6 +8,8 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+
+#include "core/text_file.hpp"
 
 namespace tonus::core {
 namespace {

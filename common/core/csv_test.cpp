@@ -54,8 +54,9 @@ std::string MessageOf(const std::string& path) {
 
 TEST(Csv, RowLengthMessagesNameTheMissingColumnOrTheExtraField) {
   const auto short_row = WriteTemp("short2.csv", "# c\nt,x,y\n0,1\n");
-  EXPECT_EQ(MessageOf(short_row), short_row + ":3: field 'y': missing: the row has 2 fields, the "
-                                              "header (line 2) has 3 columns");
+  EXPECT_EQ(MessageOf(short_row), short_row +
+                                      ":3: field 'y': missing: the row has 2 fields, the "
+                                      "header (line 2) has 3 columns");
   const auto long_row = WriteTemp("long.csv", "t,x\n0,1,2\n");
   EXPECT_EQ(MessageOf(long_row),
             long_row + ":2: the row has 3 fields, the header (line 1) names only 2 columns");

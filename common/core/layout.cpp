@@ -42,9 +42,10 @@ ShippedFiles ResolveShippedFiles(const std::string& exe_path, const std::string&
   const fs::path exe_dir = fs::path(exe_path).parent_path();
   const fs::path prefix = exe_dir.parent_path();
   std::error_code ec;
-  ShippedFiles files = exe_dir.filename() == "bin" && fs::is_directory(prefix / "share" / "tonus", ec)
-                           ? InstalledFiles(prefix.string())
-                           : SourceTreeFiles(source_dir);
+  ShippedFiles files =
+      exe_dir.filename() == "bin" && fs::is_directory(prefix / "share" / "tonus", ec)
+          ? InstalledFiles(prefix.string())
+          : SourceTreeFiles(source_dir);
   files.bin_dir = exe_dir.string();
   return files;
 }

@@ -22,7 +22,8 @@ TEST(ShippedFiles, InstalledPrefixIsFoundFromTheExecutable) {
   const fs::path prefix = FreshDir("tonus-prefix-");
   fs::create_directories(prefix / "bin");
   fs::create_directories(prefix / "share" / "tonus");
-  const ShippedFiles f = ResolveShippedFiles((prefix / "bin" / "tonus").string(), "/nonexistent/src");
+  const ShippedFiles f =
+      ResolveShippedFiles((prefix / "bin" / "tonus").string(), "/nonexistent/src");
   EXPECT_TRUE(f.installed);
   EXPECT_EQ(f.prefix, prefix.string());
   EXPECT_EQ(f.config_dir, (prefix / "etc" / "tonus").string());
@@ -35,7 +36,8 @@ TEST(ShippedFiles, InstalledPrefixIsFoundFromTheExecutable) {
 TEST(ShippedFiles, WithoutShareTonusItIsTheBuildTree) {
   const fs::path build = FreshDir("tonus-build-");
   fs::create_directories(build / "bin");
-  const ShippedFiles f = ResolveShippedFiles((build / "bin" / "tonus").string(), "/nonexistent/src/tonus");
+  const ShippedFiles f =
+      ResolveShippedFiles((build / "bin" / "tonus").string(), "/nonexistent/src/tonus");
   EXPECT_FALSE(f.installed);
   EXPECT_EQ(f.config_dir, "/nonexistent/src/tonus/deploy/config");
   EXPECT_EQ(f.profiles_xml, "/nonexistent/src/tonus/deploy/qos/tonus_profiles.xml");

@@ -49,7 +49,8 @@ std::string ReadTextFile(const std::string& path) {
   std::ifstream in = OpenForReading(path);
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw InputError(path, 0, "", "read failed (" + std::string(std::strerror(EIO)) + ")");
+  if (in.bad())
+    throw InputError(path, 0, "", "read failed (" + std::string(std::strerror(EIO)) + ")");
   return text.str();
 }
 

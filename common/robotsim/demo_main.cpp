@@ -1,18 +1,18 @@
 // tonus-robotsim-demo: runs the default closed-loop scenario with the retuner, a fixed low and a
 // fixed high damping, writes one CSV per run into --output and prints the measured figures.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "core/version.hpp"
 #include "robotsim/scenario.hpp"
 
 int main(int argc, char** argv) {
   using namespace tonus::robotsim;
-  CLI::App app{"Closed-loop admittance retuning demo (simulated arm + robot)", "tonus-robotsim-demo"};
+  CLI::App app{"Closed-loop admittance retuning demo (simulated arm + robot)",
+               "tonus-robotsim-demo"};
   app.set_version_flag("--version", tonus::core::VersionLine("tonus-robotsim-demo"),
                        "print the version and the git revision built from, and exit");
   std::string out_dir = "robotsim-out";

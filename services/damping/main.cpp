@@ -15,8 +15,8 @@ int main(int argc, char** argv) {
       "Arm impedance (M_H, D_H from the damping table, K_H from the stiffness) (spec 2.8).",
       [&](CLI::App& app) {
         app.add_option("--table", table_path,
-                       "damping table YAML (default: config 'table', else " +
-                           service::ConfigDir() + "/damping_table.yaml)")
+                       "damping table YAML (default: config 'table', else " + service::ConfigDir() +
+                           "/damping_table.yaml)")
             ->check(CLI::ExistingFile);
       },
       [&](const service::ServiceContext& ctx) {
