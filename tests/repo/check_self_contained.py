@@ -59,6 +59,8 @@ def concatenated(previous_line, line, slash_index):
     operator may end the previous line)."""
     if slash_index == 0 or line[slash_index - 1] not in "\"'":
         return False
+    if slash_index >= 2 and (line[slash_index - 2].isalnum() or line[slash_index - 2] in "_}"):
+        return True  # a closing quote: "$dir"/x/y
     before = line[:slash_index - 1].rstrip() or previous_line.rstrip()
     return before.endswith(("+", "/", "<<", ".", ")"))
 
@@ -122,7 +124,7 @@ def self_test():
               ("deploy/qos/p.xml", "<kind>RELIABLE</kind>"), ("a.md", "speed 1.5 m/s, (p - p0)/2"),
               ("a.md", "https://example.org/work/x"), ("b.yaml", "topic: /tonus/arm/stiffness"),
               ("a.md", "installed in `<prefix>/share/tonus`"), ("a.gp", 'plot dir."/x/y.csv"'),
-              ("a.md", "10 /m along a singular direction")]
+              ("a.md", "10 /m along a singular direction"), ("x.sh", 'ls "$work"/out/x.deb')]
     bad = [l for l in refuse if not problems_in_line(*l)]
     bad += [l for l in accept if problems_in_line(*l)]
     for rel, line in bad:
