@@ -58,25 +58,33 @@ for f in $(grep '^/etc/' "$work/contents" | grep -v '/$'); do
   grep -qx "$f" "$work/control/conffiles" || { echo "FAIL $f is not a conffile"; failed=1; }
 done
 
-# Depends: the package of every shared library any binary links.
+# Depends: the package of every shared library any binary links (no -e: lookups may fail).
+set +e
 depends=$(dpkg-deb -f "$deb" Depends)
 echo "Depends: $depends"
 libs=$(for exe in "$work"/root/usr/bin/*; do
   [[ -f "$exe" ]] && objdump -p "$exe" 2>/dev/null | awk '/NEEDED/ {print $2}'
 done | sort -u)
 for lib in $libs; do
-  path=$(ldconfig -p | awk -v l="$lib" '$1 == l {print $NF; exit}')
+  path=$(ldconfig -p | awk -v l="$lib" '$1 == l && !found {print $NF; found = 1}')
   [[ -n "$path" ]] || { echo "FAIL $lib not found by ldconfig"; failed=1; continue; }
   # The owner, under any of the names the file has (usr-merged /lib, versioned symlinks).
   real=$(readlink -f "$path")
   pkg=""
   for candidate in "$path" "$real" "${path/#\/lib\//\/usr\/lib\/}" "${real/#\/usr\/lib\//\/lib\/}"; do
-    pkg=$(dpkg -S "$candidate" 2>/dev/null | head -1 | cut -d: -f1)
+    pkg=$(dpkg -S "$candidate" 2>/dev/null | awk -F: 'NR == 1 {print $1}')
     [[ -n "$pkg" ]] && break
   done
   [[ -n "$pkg" ]] || { echo "FAIL no package owns $path"; failed=1; continue; }
-  if [[ ",$depends," =~ [\ ,]"$pkg"[\ ,\(] ]]; then
-    echo "ok   $lib -> $pkg"
+  # The package itself, or a virtual package it provides (libspdlog1.10 provides
+  # libspdlog1.10-fmt9, the name its shlibs file gives), must be in Depends.
+  names="$pkg $(dpkg-query -W -f='${Provides}' "$pkg" 2>/dev/null | sed 's/([^)]*)//g; s/,/ /g')"
+  found=""
+  for name in $names; do
+    [[ ",$depends," =~ [\ ,]"$name"[\ ,\(] ]] && found=$name
+  done
+  if [[ -n "$found" ]]; then
+    echo "ok   $lib -> $pkg${found:+ (as $found)}"
   else
     echo "FAIL $lib ($pkg) not in Depends"
     failed=1

@@ -16,7 +16,10 @@ set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 # The install script decides /etc/tonus from the prefix /usr: that needs DESTDIR staging with
 # the real prefix (not a staging prefix).
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_INSTALL_PREFIX /usr)  # the prefix of the install step when CPACK_SET_DESTDIR is on
 set(CPACK_SET_DESTDIR ON)
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_COMPRESSION_TYPE gzip)  # xz takes minutes on 2 cores for ~10 MB of binaries
 # Every file installed under /etc is a conffile.
 set(_tonus_conffiles "${PROJECT_BINARY_DIR}/debian/conffiles")
 file(GLOB _tonus_config_names RELATIVE "${PROJECT_SOURCE_DIR}/deploy/config"
