@@ -14,7 +14,9 @@ else()
   set(_etc "${_prefix}/etc/tonus")
 endif()
 set(_bin "${_prefix}/${TONUS_INSTALL_BINDIR}")
-set(_stage "${TONUS_BUILD_DIR}/install-stage")
+# Generated files are staged per destination, so two installs (a test's and cpack's) never share.
+string(MD5 _stage_id "$ENV{DESTDIR}${_prefix}")
+set(_stage "${TONUS_BUILD_DIR}/install-stage/${_stage_id}")
 file(REMOVE_RECURSE "${_stage}")
 file(MAKE_DIRECTORY "${_stage}/etc" "${_stage}/systemd" "${_stage}/help" "${_stage}/man")
 
