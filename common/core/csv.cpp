@@ -63,7 +63,7 @@ InputError::InputError(const std::string& file, std::size_t line, const std::str
     : std::runtime_error(FormatInputError(file, line, field, problem)),
       file_(file),
       line_(line),
-      field_(field == "-" ? std::string() : field) {}
+      field_(field) {}
 
 std::optional<std::size_t> CsvTable::Find(const std::string& name) const {
   for (std::size_t i = 0; i < header.size(); ++i)

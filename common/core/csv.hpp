@@ -17,8 +17,8 @@ namespace tonus::core {
 
 // Thrown for malformed input; what() reads "<file>:<line>: field '<name>': <problem>", without
 // ":<line>" when line is 0 (the file as a whole, e.g. "<file>: cannot open (No such file or
-// directory)") and without "field ...: " when field is empty (a whole row or file). "-" is read
-// as empty (older callers).
+// directory)") and without "field ...: " when field is empty (a whole row or file); "-" is
+// printed as empty too (older callers use it), field() returns it as given.
 class InputError : public std::runtime_error {
  public:
   InputError(const std::string& file, std::size_t line, const std::string& field,

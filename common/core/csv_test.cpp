@@ -69,7 +69,6 @@ TEST(Csv, InputErrorOmitsLineZeroAndEmptyField) {
   EXPECT_STREQ(InputError("f.csv", 0, "-", "p").what(), "f.csv: p");
   EXPECT_STREQ(InputError("f.csv", 4, "", "p").what(), "f.csv:4: p");
   EXPECT_STREQ(InputError("f.csv", 4, "x", "p").what(), "f.csv:4: field 'x': p");
-  EXPECT_EQ(InputError("f.csv", 4, "-", "p").field(), "");
 }
 
 TEST(Csv, NonFiniteIsParsedThenRejectedOnRequest) {

@@ -40,7 +40,9 @@ void ExpectError(const std::string& content, std::size_t line, const std::string
     EXPECT_EQ(e.line(), line) << e.what();
     EXPECT_EQ(e.field(), field) << e.what();
     EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find(path + ":" + std::to_string(line)), std::string::npos);
+    // Line 0 (the file as a whole) is not printed: "<file>: problem".
+    const std::string where = line ? path + ":" + std::to_string(line) + ": " : path + ": ";
+    EXPECT_NE(std::string(e.what()).find(where), std::string::npos) << e.what();
   }
 }
 
