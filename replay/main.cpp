@@ -6,8 +6,10 @@
 //     [--speed F | --max-speed] [--start S] [--end S] [--loop | --loops N]
 //     [--wait-subscribers N] [--wait-timeout S] [--summary FILE] [--lossless] ...
 //
-// Exit: 0 when something was replayed; 1 when the recording cannot be opened at all (message
-// names the file) or the subscribers did not match in time; 2 usage; 3 nothing in the window.
+// Exit: 0 when something was replayed to a subscriber; 1 when the recording cannot be opened at
+// all (message names the file), the subscribers did not match in time, or no topic ever had a
+// subscriber (everything sent into nothing); 2 usage; 3 nothing in the window, or a sample was
+// refused by the middleware (counted in the summary).
 
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -73,8 +75,9 @@ int main(int argc, char** argv) {
         "loops, wait_subscribers, wait_timeout_s, settle_s, ack_timeout_s,\n"
         "read.quaternion_norm_tolerance, read.imu_join_tolerance_us, read.max_issues_kept.\n"
         "Flags override it. Corrupt rows are reported with file:line and skipped; the rest is\n"
-        "replayed. Exit 0 when something was replayed, 1 when the recording cannot be opened or\n"
-        "the subscribers did not match in time, 3 when the window holds no sample.");
+        "replayed. Exit 0 when something was replayed to a subscriber, 1 when the recording\n"
+        "cannot be opened, the subscribers did not match in time or no topic ever had a\n"
+        "subscriber, 3 when the window holds no sample or a sample was refused.");
   };
 
   const auto run = [&](const service::ServiceContext& ctx) -> int {

@@ -113,6 +113,7 @@ bool ReplayNode::PublishStep(const ReplayPlan::Step& step, const service::Shutdo
   TopicCounts& c = counts_[s];
   ReplayPlan::Step shifted = step;
   shifted.shift_ns += restamp_offset_ns_;
+  c.max_matched = std::max(c.max_matched, publishers_[s]->matched());
   while (true) {
     if (publishers_[s]->Publish(recording_, plan_, s, shifted)) {
       ++c.sent;
@@ -126,7 +127,7 @@ bool ReplayNode::PublishStep(const ReplayPlan::Step& step, const service::Shutdo
       last_offset_ns_ = std::max(last_offset_ns_, step.offset_ns);
       return true;
     }
-    // A lossless writer refuses only after its history stayed full for max_blocking_time (10 s):
+    // A lossless writer refuses only after its history stayed full for max_blocking_time (60 s):
     // a reader stalled; keep trying (nothing may be dropped) unless we are asked to stop.
     if (!lossless_ || shutdown == nullptr || shutdown->requested()) {
       ++c.failed;
@@ -136,7 +137,7 @@ bool ReplayNode::PublishStep(const ReplayPlan::Step& step, const service::Shutdo
     const int64_t now = service::SteadyNowNs();
     if (now - last_warn_ns_ > kWarnEveryNs) {
       last_warn_ns_ = now;
-      spdlog::warn("{}: a reader has not taken samples for 10 s; still retrying ({} retries)",
+      spdlog::warn("{}: a reader has not taken samples for 60 s; still retrying ({} retries)",
                    c.topic, c.retries);
     }
   }
@@ -247,10 +248,34 @@ int ReplayNode::Run(service::ShutdownFlag shutdown) {
     PollEvents();
     for (std::size_t s = 0; s < publishers_.size(); ++s)
       counts_[s].matched = publishers_[s]->matched();
-    uint64_t total = 0;
-    for (const auto& c : counts_) total += c.sent;
+    uint64_t total = 0, failed = 0;
+    std::string unread;
+    bool anyone = false;
+    for (auto& c : counts_) {
+      total += c.sent;
+      failed += c.failed;
+      c.max_matched = std::max(c.max_matched, c.matched);
+      if (c.max_matched > 0)
+        anyone = true;
+      else
+        unread += (unread.empty() ? "" : ", ") + c.topic;
+    }
     if (total == 0) {
       spdlog::error("nothing was replayed");
+      return 3;
+    }
+    // Failures that speak: samples sent into nothing are not a successful replay.
+    if (!anyone) {
+      spdlog::error(
+          "no subscriber matched any topic ({}): {} samples were sent into nothing (is the "
+          "pipeline on this domain and transport? --transport udp on both sides?)",
+          unread, total);
+      return 1;
+    }
+    if (!unread.empty())
+      spdlog::warn("no subscriber ever matched {}: those samples went nowhere", unread);
+    if (failed > 0) {
+      spdlog::error("{} sample(s) refused by the middleware and NOT delivered", failed);
       return 3;
     }
     return 0;
@@ -326,6 +351,7 @@ std::string SummaryToYaml(const ReplaySummary& s) {
     y << YAML::Key << "failed" << YAML::Value << c.failed;
     y << YAML::Key << "retries" << YAML::Value << c.retries;
     y << YAML::Key << "matched" << YAML::Value << c.matched;
+    y << YAML::Key << "max_matched" << YAML::Value << c.max_matched;
     y << YAML::EndMap;
   }
   y << YAML::EndMap;

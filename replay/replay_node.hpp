@@ -33,8 +33,9 @@ struct TopicCounts {
   std::array<uint64_t, 2> sent_by_armband{};  // EMG/IMU: published of armband 0 (upper arm)
                                               // and 1 (forearm)
   uint64_t failed = 0;   // samples the middleware refused (not lossless: not retried)
-  uint64_t retries = 0;  // refused publishes retried (lossless: a reader stalled > 10 s)
+  uint64_t retries = 0;  // refused publishes retried (lossless: a reader stalled > 60 s)
   int32_t matched = 0;   // matched readers at the end
+  int32_t max_matched = 0;  // most matched readers seen while sending
 };
 
 struct ReplaySummary {
@@ -87,8 +88,9 @@ class ReplayNode {
   ~ReplayNode();
 
   // The worker: waits for subscribers (config.wait_subscribers), publishes the plan paced by the
-  // mode, waits for acknowledgements. Returns 0 when something was replayed, 1 when the
-  // subscribers did not match in time, 3 when the window holds no sample. Never throws.
+  // mode, waits for acknowledgements. Returns 0 when something was replayed to a subscriber, 1
+  // when the subscribers did not match in time or no topic ever had one (sent into nothing),
+  // 3 when the window holds no sample or a sample was refused. Never throws.
   int Run(service::ShutdownFlag shutdown);
 
   // Synchronous, for tests (InMemoryTransport): publishes up to `max` samples of the plan back to

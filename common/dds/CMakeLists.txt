@@ -1,7 +1,7 @@
 # Middleware layer (spec §3): typed transport over the plain messages; Fast DDS inside only.
 tonus_library(NAME tonus_dds
   SOURCES config.cpp transport.cpp cdr.cpp convert.cpp in_memory_transport.cpp
-          fastdds_transport.cpp ping.cpp
+          fastdds_transport.cpp ping.cpp domain_lease.cpp
   DEPS tonus_messages tonus_idl_fastdds fastrtps fastcdr Threads::Threads)
 
 # tonus-dds-ping (build/bin): one-hop round-trip latency, spawns its own pong peer.
@@ -23,9 +23,27 @@ function(tonus_dds_gtest name)
 endfunction()
 tonus_dds_gtest(dds_cdr_test cdr_test.cpp)
 tonus_dds_gtest(dds_transport_test transport_test.cpp)
+# Destroying a transport before its endpoints: no invalid access (valgrind memcheck).
+find_program(VALGRIND_EXECUTABLE valgrind)
+if(VALGRIND_EXECUTABLE)
+  add_test(NAME dds_transport_destroy_order_valgrind
+    COMMAND ${VALGRIND_EXECUTABLE} --error-exitcode=99 --errors-for-leak-kinds=none
+            --leak-check=no $<TARGET_FILE:dds_transport_test>
+            --gtest_filter=*EndpointsMayOutliveTransport*)
+  set_tests_properties(dds_transport_destroy_order_valgrind PROPERTIES LABELS unit TIMEOUT 300)
+endif()
 
-# Multi-process tests: private domain ids 41..48 (41 in-process, 42..48 one per test below), so
-# they may run in parallel.
+# Every test that touches DDS runs on domain ids leased for it alone (dds/domain_lease.hpp):
+# command-line tests through the wrapper dds_with_domain (it replaces @DOMAIN@ / @DOMAIN+k@ in
+# the arguments, exports TONUS_DOMAIN_ID and a private TMPDIR it removes on success), C++ tests
+# through tonus::dds::TestDomain(). Two ctest runs on one host (or in parallel) never share one.
+add_executable(dds_with_domain with_domain_main.cpp)
+target_compile_options(dds_with_domain PRIVATE ${TONUS_WARNINGS})
+target_link_libraries(dds_with_domain PRIVATE tonus_dds)
+set_target_properties(dds_with_domain PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+set(TONUS_WITH_DOMAIN $<TARGET_FILE:dds_with_domain> CACHE INTERNAL
+  "ctest wrapper: dds_with_domain <count> <command...> (leased domains, private TMPDIR)")
+set(_wd ${TONUS_WITH_DOMAIN})
 set(_profiles ${PROJECT_SOURCE_DIR}/deploy/qos/tonus_profiles.xml)
 add_executable(dds_test_peer dds_test_peer.cpp)
 target_compile_options(dds_test_peer PRIVATE ${TONUS_WARNINGS})
@@ -35,29 +53,29 @@ set(_driver ${CMAKE_CURRENT_SOURCE_DIR}/run_two_process.sh)
 set(_peer $<TARGET_FILE:dds_test_peer>)
 
 add_test(NAME dds_two_process_shm
-  COMMAND ${_driver}
-    ${_peer} --role sub --domain 42 --profiles ${_profiles} --count 200 --
-    ${_peer} --role pub --domain 42 --profiles ${_profiles} --count 200 --period-ms 2)
+  COMMAND ${_wd} 1 ${_driver}
+    ${_peer} --role sub --domain @DOMAIN@ --profiles ${_profiles} --count 200 --
+    ${_peer} --role pub --domain @DOMAIN@ --profiles ${_profiles} --count 200 --period-ms 2)
 add_test(NAME dds_two_process_udp_localhost
-  COMMAND ${_driver}
-    ${_peer} --role sub --domain 43 --profiles ${_profiles} --count 200
+  COMMAND ${_wd} 1 ${_driver}
+    ${_peer} --role sub --domain @DOMAIN@ --profiles ${_profiles} --count 200
              --participant-profile tonus_participant_udp_localhost --
-    ${_peer} --role pub --domain 43 --profiles ${_profiles} --count 200 --period-ms 2
+    ${_peer} --role pub --domain @DOMAIN@ --profiles ${_profiles} --count 200 --period-ms 2
              --participant-profile tonus_participant_udp_localhost)
 # Publisher stops (deadline missed after 200 ms), then is SIGKILLed (liveliness lost after the
 # 1 s lease of tonus_estimate).
 add_test(NAME dds_deadline_and_liveliness_lost
-  COMMAND ${_driver}
-    ${_peer} --role sub --domain 44 --profiles ${_profiles} --count 20 --expect-deadline
+  COMMAND ${_wd} 1 ${_driver}
+    ${_peer} --role sub --domain @DOMAIN@ --profiles ${_profiles} --count 20 --expect-deadline
              --expect-liveliness-lost --
-    ${_peer} --role pub --domain 44 --profiles ${_profiles} --count 20 --then crash)
+    ${_peer} --role pub --domain @DOMAIN@ --profiles ${_profiles} --count 20 --then crash)
 # Replay as fast as possible through tonus_replay_lossless into a slow consumer with a small
 # queue: every one of 20000 samples must arrive, in order (the writer is paced, nothing dropped).
 add_test(NAME dds_replay_lossless
-  COMMAND ${_driver}
-    ${_peer} --role sub --domain 48 --profiles ${_profiles} --count 20000
+  COMMAND ${_wd} 1 ${_driver}
+    ${_peer} --role sub --domain @DOMAIN@ --profiles ${_profiles} --count 20000
              --profile tonus_replay_lossless --queue 64 --backpressure --consume-us 20 --
-    ${_peer} --role pub --domain 48 --profiles ${_profiles} --count 20000 --period-ms 0
+    ${_peer} --role pub --domain @DOMAIN@ --profiles ${_profiles} --count 20000 --period-ms 0
              --profile tonus_replay_lossless)
 set_tests_properties(dds_two_process_shm dds_two_process_udp_localhost
   dds_deadline_and_liveliness_lost dds_replay_lossless PROPERTIES LABELS integration TIMEOUT 60)
@@ -71,14 +89,20 @@ if(CycloneDDS_FOUND AND IDLC_EXECUTABLE)
   target_link_libraries(dds_cyclone_sub PRIVATE tonus_idl_cyclone CycloneDDS::ddsc)
   set_target_properties(dds_cyclone_sub PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   add_test(NAME dds_cyclone_interop
-    COMMAND ${_driver}
-      $<TARGET_FILE:dds_cyclone_sub> 45 100 20 --
-      ${_peer} --role pub --domain 45 --profiles ${_profiles} --count 100 --period-ms 5
+    COMMAND ${_wd} 1 ${_driver}
+      $<TARGET_FILE:dds_cyclone_sub> @DOMAIN@ 100 20 --
+      ${_peer} --role pub --domain @DOMAIN@ --profiles ${_profiles} --count 100 --period-ms 5
                --participant-profile tonus_participant_udp_localhost)
+  # Late joiners of a lossless stream (Fast DDS and Cyclone DDS readers): no hole.
+  add_test(NAME dds_lossless_late_joiners
+    COMMAND ${_wd} 1 ${CMAKE_CURRENT_SOURCE_DIR}/run_late_joiners.sh ${_peer}
+      $<TARGET_FILE:dds_cyclone_sub> ${_profiles} @DOMAIN@ 40000)
+  set_tests_properties(dds_lossless_late_joiners PROPERTIES LABELS integration TIMEOUT 180
+    ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclone_localhost.xml")
   set_tests_properties(dds_cyclone_interop PROPERTIES LABELS integration TIMEOUT 60
     ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclone_localhost.xml")
 endif()
 
 add_test(NAME dds_ping_smoke
-  COMMAND $<TARGET_FILE:tonus-dds-ping> --domain 46 --samples 50 --warmup 5 --period-ms 2)
+  COMMAND ${_wd} 1 $<TARGET_FILE:tonus-dds-ping> --domain @DOMAIN@ --samples 50 --warmup 5 --period-ms 2)
 set_tests_properties(dds_ping_smoke PROPERTIES LABELS integration TIMEOUT 60)

@@ -70,6 +70,9 @@ bool DdsConfig::IsValid(std::string* why) const {
                 ToString(transport) + ": a whitelist needs transport udp or both");
   if (flow_period_ms < 1)
     return fail("dds.flow_period_ms = " + std::to_string(flow_period_ms) + " must be >= 1");
+  if (!(lease_duration_s >= 0.0) || lease_duration_s > 86400.0)
+    return fail("dds.lease_duration_s = " + std::to_string(lease_duration_s) +
+                " must be in [0, 86400] (0 = the participant profile's)");
   return true;
 }
 

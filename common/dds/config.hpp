@@ -21,6 +21,8 @@ enum class TransportKind : uint8_t {
 TransportKind ParseTransportKind(const std::string& text);
 const char* ToString(TransportKind kind);
 
+inline constexpr double kLosslessLeaseDurationS = 120.0;  // s
+
 struct DdsConfig {
   int domain_id = 0;         // DDS domain id, 0..232 (RTPS default port mapping)
   std::string profiles_xml;  // path of deploy/qos/tonus_profiles.xml; empty = only the
@@ -36,6 +38,11 @@ struct DdsConfig {
   uint64_t flow_max_bytes_per_period = 0;  // bytes per period; 0 = no bandwidth limit (the
                                            // reliable keep-all history still paces the writer)
   uint64_t flow_period_ms = 10;            // ms, period of the byte budget, >= 1
+  // s, participant lease announced to peers (they drop this participant, and unmatch its
+  // endpoints, when it is silent this long); 0 = the participant profile's (3 s). Lossless runs
+  // set kLosslessLeaseDurationS: a subscriber stalled for a few seconds must hold the writers
+  // back, not be dropped (docs/dds.md, "Stalled subscribers").
+  double lease_duration_s = 0.0;
 
   bool IsValid(std::string* why) const;
 };

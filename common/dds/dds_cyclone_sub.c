@@ -1,7 +1,9 @@
 /* Cross-vendor test peer: a Cyclone DDS (C API, idlc types) subscriber of rt/tonus/arm/stiffness,
  * published by Fast DDS (dds_test_peer --role pub). Checks that N samples arrive with the values
  * of StiffnessSample(i), recomputed here independently of the C++ code.
- *   dds_cyclone_sub <domain> <count> <timeout_s>
+ *   dds_cyclone_sub <domain> <count> <timeout_s> [late]
+ * late: the reader joins a running lossless stream (tonus_replay_lossless): it may start at any
+ * sample k > 0 but must then get k, k+1, ..., count-1 with no hole (reliable, keep all).
  * Needs CYCLONEDDS_URI pointing at loopback with unicast peers (the ctest sets it). Exit 0 =
  * pass. Type name: the idlc descriptor registers "tonus::msg::dds_::ArmStiffness_", the name
  * Fast DDS announces, so the endpoints match; data representation XCDR1 on both sides. */
@@ -32,10 +34,11 @@ static int check(const tonus_msg_dds__ArmStiffness_* m, int i) {
 }
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    fprintf(stderr, "usage: %s <domain> <count> <timeout_s>\n", argv[0]);
+  if (argc != 4 && !(argc == 5 && strcmp(argv[4], "late") == 0)) {
+    fprintf(stderr, "usage: %s <domain> <count> <timeout_s> [late]\n", argv[0]);
     return 2;
   }
+  const int late = argc == 5;
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   const int count = atoi(argv[2]);
   const double timeout_s = atof(argv[3]);
@@ -55,7 +58,10 @@ int main(int argc, char** argv) {
    * 2.9 writes. */
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 64);
+  if (late)
+    dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0); /* compatible with the keep-all writer */
+  else
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 64);
   dds_data_representation_id_t rep = DDS_DATA_REPRESENTATION_XCDR1;
   dds_qset_data_representation(qos, 1, &rep);
   dds_entity_t reader = dds_create_reader(pp, topic, qos, NULL);
@@ -71,9 +77,10 @@ int main(int argc, char** argv) {
   void* ptrs[16];
   dds_sample_info_t infos[16];
   int received = 0, wrong = 0, k;
+  int first = -1, next = 0, holes = 0; /* late: first index, next expected index */
   for (k = 0; k < 16; ++k) ptrs[k] = &samples[k];
   const dds_time_t end = dds_time() + (dds_time_t)(timeout_s * 1e9);
-  while (received < count && dds_time() < end) {
+  while ((late ? next < count : received < count) && dds_time() < end) {
     const dds_return_t n = dds_take(reader, ptrs, infos, 16, 16);
     if (n < 0) {
       fprintf(stderr, "cyclone: dds_take: %s\n", dds_strretcode(-n));
@@ -81,7 +88,17 @@ int main(int argc, char** argv) {
     }
     for (k = 0; k < n; ++k) {
       if (!infos[k].valid_data) continue;
-      const int bad = check(&samples[k], received);
+      int index = received;
+      if (late) {
+        index = (int)(samples[k].stamp_ns / 1000000LL) - 1; /* stamp of StiffnessSample(i) */
+        if (first < 0) first = next = index;
+        if (index != next) {
+          ++holes;
+          fprintf(stderr, "cyclone: hole: got sample %d after %d\n", index, next - 1);
+        }
+        next = index + 1;
+      }
+      const int bad = check(&samples[k], index);
       if (bad) {
         ++wrong;
         fprintf(stderr, "cyclone: sample %d: %d fields differ (stamp %lld)\n", received, bad,
@@ -97,5 +114,10 @@ int main(int argc, char** argv) {
   }
   printf("cyclone: received %d (want %d), wrong %d\n", received, count, wrong);
   dds_delete(pp);
+  if (late) {
+    printf("cyclone: late joiner: first sample %d, last %d, holes %d\n", first, next - 1, holes);
+    if (first <= 0) fprintf(stderr, "cyclone: the late reader was not late (first %d)\n", first);
+    return (first > 0 && next == count && holes == 0 && wrong == 0) ? 0 : 1;
+  }
   return (received == count && wrong == 0) ? 0 : 1;
 }

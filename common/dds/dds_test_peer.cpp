@@ -3,7 +3,9 @@
 // deadline-missed and a liveliness-lost event arrive when the publisher stops / dies.
 //   dds_test_peer --role pub --domain 42 --profiles X.xml --count 50 [--then exit|hang|crash]
 //   dds_test_peer --role sub --domain 42 --profiles X.xml --count 50 [--expect-deadline]
-//                 [--expect-liveliness-lost]
+//                 [--expect-liveliness-lost] [--late]
+// --late: a reader that joins a running stream: it may start at any sample k > 0, but from there
+// on must get k, k+1, ..., count-1 with no hole (the lossless contract for late joiners).
 // Exit code 0 = pass; a message on stderr says what failed.
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -33,6 +35,8 @@ int RunPub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double 
   // A reader matched on our side may not yet have matched us: give discovery a moment so that
   // the first reliable samples are not written before the reader knows the writer.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::printf("pub: writing %d samples\n", count);
+  std::fflush(stdout);
   for (int i = 0; i < count; ++i) {
     if (!pub->Publish(dds::testing_msgs::StiffnessSample(i))) {
       std::fprintf(stderr, "pub: Publish(%d) failed\n", i);
@@ -42,7 +46,8 @@ int RunPub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double 
       std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(period_ms));
   }
   const bool acked = pub->WaitForAcknowledgments(std::chrono::seconds(static_cast<int>(timeout_s)));
-  std::printf("pub: published %d, all acknowledged: %s\n", count, acked ? "yes" : "no");
+  std::printf("pub: published %d, all acknowledged: %s, matched %d\n", count,
+              acked ? "yes" : "no", pub->matched());
   std::fflush(stdout);
   if (then == "hang") {
     std::this_thread::sleep_for(std::chrono::duration<double>(timeout_s));
@@ -58,13 +63,14 @@ int RunPub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double 
 }
 
 int RunSub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double consume_us,
-           bool expect_deadline, bool expect_liveliness_lost, double timeout_s) {
+           bool expect_deadline, bool expect_liveliness_lost, bool late, double timeout_s) {
   auto sub = t.CreateSubscriber<msg::ArmStiffness>(eo);
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
   int received = 0, wrong = 0;
+  int first = -1, next = 0, holes = 0;  // --late: index of the first sample, the next expected
   bool deadline_missed = false, liveliness_lost = false, deadline_before_lost = false;
   auto done = [&] {
-    return received >= count && (!expect_deadline || deadline_missed) &&
+    return (late ? next >= count : received >= count) && (!expect_deadline || deadline_missed) &&
            (!expect_liveliness_lost || liveliness_lost);
   };
   std::printf("sub: ready\n");
@@ -72,8 +78,18 @@ int RunSub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double 
   while (!done() && Clock::now() < deadline) {
     t.activity().WaitFor(std::chrono::milliseconds(50));
     sub->Drain([&](const msg::ArmStiffness& m) {
-      // Reliable keep-last on one host: every sample, in order.
-      const msg::ArmStiffness want = dds::testing_msgs::StiffnessSample(received);
+      // Reliable keep-last on one host: every sample, in order (a late reader: from its first).
+      int index = received;
+      if (late) {
+        index = static_cast<int>(m.stamp_ns / 1000000LL) - 1;  // StiffnessSample(i) stamp
+        if (first < 0) first = next = index;
+        if (index != next) {
+          ++holes;
+          std::fprintf(stderr, "sub: hole: got sample %d after %d\n", index, next - 1);
+        }
+        next = index + 1;
+      }
+      const msg::ArmStiffness want = dds::testing_msgs::StiffnessSample(index);
       if (!(m == want)) {
         ++wrong;
         std::fprintf(stderr, "sub: sample %d differs (stamp %lld, want %lld)\n", received,
@@ -103,7 +119,13 @@ int RunSub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double 
       received, count, wrong, static_cast<unsigned long long>(st.dropped), st.deadline_missed,
       st.liveliness_lost, st.alive_writers);
   int rc = 0;
-  if (received != count || wrong != 0 || st.dropped != 0) rc = 1;
+  if (late) {
+    std::printf("sub: late joiner: first sample %d, last %d, holes %d\n", first, next - 1, holes);
+    if (first <= 0) std::fprintf(stderr, "sub: --late reader was not late (first %d)\n", first);
+    if (first <= 0 || next != count || holes != 0 || wrong != 0 || st.dropped != 0) rc = 1;
+  } else if (received != count || wrong != 0 || st.dropped != 0) {
+    rc = 1;
+  }
   if (expect_deadline && !deadline_missed) {
     std::fprintf(stderr, "sub: no deadline-missed event after the publisher stopped\n");
     rc = 1;
@@ -127,8 +149,8 @@ int main(int argc, char** argv) {
   std::string role, then = "exit", participant = tonus::dds::kParticipantShm;
   tonus::dds::DdsConfig config;
   int count = 50;
-  double period_ms = 5.0, timeout_s = 20.0;
-  bool expect_deadline = false, expect_lost = false, backpressure = false;
+  double period_ms = 5.0, timeout_s = 120.0;
+  bool expect_deadline = false, expect_lost = false, backpressure = false, late = false;
   double consume_us = 0;
   tonus::dds::EndpointOptions eo;
   app.add_option("--role", role, "pub or sub")->required()->check(CLI::IsMember({"pub", "sub"}));
@@ -145,6 +167,7 @@ int main(int argc, char** argv) {
   app.add_option("--profile", eo.profile, "endpoint QoS profile (default tonus_estimate)");
   app.add_option("--queue", eo.queue_capacity, "subscriber queue capacity, samples");
   app.add_flag("--backpressure", backpressure, "subscriber queue never drops (lossless replay)");
+  app.add_flag("--late", late, "subscriber joins a running stream: from its first sample on, no hole");
   app.add_option("--consume-us", consume_us, "subscriber: us spent per sample");
   CLI11_PARSE(app, argc, argv);
   if (backpressure) eo.overflow = tonus::dds::Overflow::kBackpressure;
@@ -154,7 +177,7 @@ int main(int argc, char** argv) {
     tonus::dds::FastDdsTransport t(config);
     return role == "pub"
                ? RunPub(t, eo, count, period_ms, then, timeout_s)
-               : RunSub(t, eo, count, consume_us, expect_deadline, expect_lost, timeout_s);
+               : RunSub(t, eo, count, consume_us, expect_deadline, expect_lost, late, timeout_s);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", role.c_str(), e.what());
     return 4;

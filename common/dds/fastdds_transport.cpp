@@ -71,15 +71,24 @@ void LoadProfilesOnce(const std::string& path) {
 
 }  // namespace
 
+// The participant and what its endpoints need. Shared (shared_ptr) by the transport and every
+// endpoint: the participant is deleted when the last of them goes, so no destruction order of
+// transport and endpoints can leave an endpoint with a deleted writer/reader factory.
 struct FastDdsTransport::Impl {
   DdsConfig config;
-  FastDdsTransport* owner = nullptr;
+  std::shared_ptr<TransportState> state;
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
   std::mutex mutex;  // topics
   std::map<std::string, fdds::Topic*> topics;
-  std::atomic<int> live_endpoints{0};
+
+  ~Impl() {
+    if (participant != nullptr) {
+      participant->delete_contained_entities();
+      fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+    }
+  }
 
   fdds::Topic* GetTopic(const std::string& name, const fdds::TypeSupport& type) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -103,7 +112,7 @@ struct FastDdsTransport::Impl {
   }
 
   void Post(StatusKind kind, const std::string& topic, int32_t total, int32_t current) noexcept {
-    owner->PostEvent(kind, topic, total, current);
+    state->PostEvent(kind, topic, total, current);
   }
 };
 
@@ -114,8 +123,8 @@ class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListe
   using D = typename DdsTypeOf<Msg>::type;
 
  public:
-  FastPublisher(FastDdsTransport::Impl* impl, const EndpointOptions& o)
-      : Publisher<Msg>(o.topic, o.profile), impl_(impl) {
+  FastPublisher(std::shared_ptr<FastDdsTransport::Impl> impl, const EndpointOptions& o)
+      : Publisher<Msg>(o.topic, o.profile, impl->state), impl_(std::move(impl)) {
     fdds::TypeSupport type(new typename PubSubTypeOf<Msg>::type());
     fdds::Topic* topic = impl_->GetTopic(o.topic, type);
     fdds::DataWriterQos qos;
@@ -136,12 +145,8 @@ class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListe
     if (writer_ == nullptr)
       throw std::runtime_error("DDS: cannot create a writer on '" + o.topic + "' with profile '" +
                                o.profile + "'");
-    impl_->live_endpoints++;
   }
-  ~FastPublisher() override {
-    impl_->publisher->delete_datawriter(writer_);
-    impl_->live_endpoints--;
-  }
+  ~FastPublisher() override { impl_->publisher->delete_datawriter(writer_); }
   int32_t matched() const override { return matched_.load(); }
   bool WaitForAcknowledgments(std::chrono::nanoseconds timeout) override {
     const int64_t ns = timeout.count();
@@ -180,7 +185,7 @@ class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListe
     impl_->Post(StatusKind::kWriterLivelinessLost, this->topic(), s.total_count, 0);
   }
 
-  FastDdsTransport::Impl* impl_;
+  std::shared_ptr<FastDdsTransport::Impl> impl_;  // keeps the participant alive
   fdds::DataWriter* writer_ = nullptr;
   std::atomic<int32_t> matched_{0};
 };
@@ -190,9 +195,9 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
   using D = typename DdsTypeOf<Msg>::type;
 
  public:
-  FastSubscriber(FastDdsTransport::Impl* impl, const EndpointOptions& o, Activity* activity)
-      : Subscriber<Msg>(o.topic, o.profile, o.queue_capacity, o.overflow, activity),
-        impl_(impl),
+  FastSubscriber(std::shared_ptr<FastDdsTransport::Impl> impl, const EndpointOptions& o)
+      : Subscriber<Msg>(o.topic, o.profile, o.queue_capacity, o.overflow, impl->state),
+        impl_(std::move(impl)),
         overflow_(o.overflow) {
     fdds::TypeSupport type(new typename PubSubTypeOf<Msg>::type());
     fdds::Topic* topic = impl_->GetTopic(o.topic, type);
@@ -205,12 +210,8 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
     if (reader_ == nullptr)
       throw std::runtime_error("DDS: cannot create a reader on '" + o.topic + "' with profile '" +
                                o.profile + "'");
-    impl_->live_endpoints++;
   }
-  ~FastSubscriber() override {
-    impl_->subscriber->delete_datareader(reader_);
-    impl_->live_endpoints--;
-  }
+  ~FastSubscriber() override { impl_->subscriber->delete_datareader(reader_); }
 
  private:
   // Middleware thread: take everything available, copy into the bounded queue. Never blocks on
@@ -230,7 +231,7 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
       if (worker) {
         lock.lock();
       } else if (!lock.try_lock()) {
-        impl_->owner->activity().Notify();
+        this->state().activity().Notify();
         return;
       }
     }
@@ -250,7 +251,7 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
         }
       }
     } catch (...) {
-      this->listener_errors_++;
+      this->CountListenerError();
     }
   }
   void on_subscription_matched(fdds::DataReader*,
@@ -275,6 +276,8 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
       impl_->Post(StatusKind::kLivelinessRegained, this->topic(), s.alive_count, s.alive_count);
   }
   void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
+    if (s.total_count_change > 0)
+      this->state().sample_lost.fetch_add(static_cast<uint64_t>(s.total_count_change));
     impl_->Post(StatusKind::kSampleLost, this->topic(), s.total_count, 0);
   }
   void on_requested_incompatible_qos(fdds::DataReader*,
@@ -283,7 +286,7 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
                 static_cast<int32_t>(s.last_policy_id));
   }
 
-  FastDdsTransport::Impl* impl_;
+  std::shared_ptr<FastDdsTransport::Impl> impl_;  // keeps the participant alive
   fdds::DataReader* reader_ = nullptr;
   Overflow overflow_;
   std::mutex take_mutex_;
@@ -292,11 +295,11 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
 
 }  // namespace
 
-FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_unique<Impl>()) {
+FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_shared<Impl>()) {
   std::string why;
   if (!config.IsValid(&why)) throw std::runtime_error("DDS configuration: " + why);
   impl_->config = config;
-  impl_->owner = this;
+  impl_->state = state();
   LoadProfilesOnce(config.profiles_xml);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
 
@@ -307,6 +310,15 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_un
     throw std::runtime_error("DDS: no participant profile '" + config.participant_profile +
                              "' in '" + config.profiles_xml + "'");
   pqos.name(config.participant_name);
+  if (config.lease_duration_s > 0.0) {
+    auto& discovery = pqos.wire_protocol().builtin.discovery_config;
+    const double lease = config.lease_duration_s;
+    discovery.leaseDuration = eprosima::fastrtps::Duration_t(lease);
+    // Announce at least three times per lease (the profile's 1 s stays when shorter).
+    if (discovery.leaseDuration_announcementperiod.to_ns() * 3 >
+        static_cast<int64_t>(lease * 1e9))
+      discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(lease / 3.0);
+  }
   if (config.transport != TransportKind::kProfile) {
     auto& t = pqos.transport();
     t.use_builtin_transports = false;
@@ -339,28 +351,19 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_un
                              std::to_string(config.domain_id));
 }
 
-FastDdsTransport::~FastDdsTransport() {
-  if (impl_->live_endpoints.load() != 0)
-    std::fprintf(stderr,
-                 "tonus::dds::FastDdsTransport destroyed with %d live endpoints: destroy "
-                 "publishers/subscribers first\n",
-                 impl_->live_endpoints.load());
-  if (impl_->participant != nullptr) {
-    impl_->participant->delete_contained_entities();
-    fdds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
-  }
-}
+// The participant goes with the last of the transport and its endpoints (Impl::~Impl).
+FastDdsTransport::~FastDdsTransport() = default;
 
 const DdsConfig& FastDdsTransport::config() const { return impl_->config; }
 
 #define TONUS_DDS_DEFINE_FAST_FACTORY(T)                                          \
   std::unique_ptr<Publisher<msg::T>> FastDdsTransport::DoCreatePublisher(         \
       const msg::T*, const EndpointOptions& o) {                                  \
-    return std::make_unique<FastPublisher<msg::T>>(impl_.get(), o);               \
+    return std::make_unique<FastPublisher<msg::T>>(impl_, o);                     \
   }                                                                               \
   std::unique_ptr<Subscriber<msg::T>> FastDdsTransport::DoCreateSubscriber(       \
       const msg::T*, const EndpointOptions& o) {                                  \
-    return std::make_unique<FastSubscriber<msg::T>>(impl_.get(), o, &activity()); \
+    return std::make_unique<FastSubscriber<msg::T>>(impl_, o);                    \
   }
 TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DEFINE_FAST_FACTORY)
 

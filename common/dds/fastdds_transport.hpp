@@ -34,7 +34,7 @@ class FastDdsTransport final : public Transport {
 #undef TONUS_DDS_OVERRIDE_FACTORY
 
  private:
-  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<Impl> impl_;  // shared with every endpoint (owns the participant)
 };
 
 }  // namespace tonus::dds

@@ -18,7 +18,7 @@ struct InMemoryTransport::Registry {
   };
   std::mutex mutex;
   std::vector<Entry> entries;
-  Transport* transport = nullptr;  // nullptr once the transport is gone
+  std::shared_ptr<TransportState> state;  // the transport's, shared: valid in either order
 
   int32_t Count(const std::string& topic, std::string_view type) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -33,9 +33,8 @@ namespace {
 template <class Msg>
 class MemSubscriber final : public Subscriber<Msg> {
  public:
-  MemSubscriber(std::shared_ptr<InMemoryTransport::Registry> reg, const EndpointOptions& o,
-                Activity* activity)
-      : Subscriber<Msg>(o.topic, o.profile, o.queue_capacity, o.overflow, activity),
+  MemSubscriber(std::shared_ptr<InMemoryTransport::Registry> reg, const EndpointOptions& o)
+      : Subscriber<Msg>(o.topic, o.profile, o.queue_capacity, o.overflow, reg->state),
         reg_(std::move(reg)) {
     std::lock_guard<std::mutex> lock(reg_->mutex);
     reg_->entries.push_back(
@@ -52,9 +51,14 @@ class MemSubscriber final : public Subscriber<Msg> {
  private:
   static void DeliverThunk(void* self, const void* m) {
     auto* s = static_cast<MemSubscriber*>(self);
-    if (!s->Deliver(*static_cast<const Msg*>(m)) && s->reg_->transport != nullptr &&
-        s->dropped_reported_++ == 0)
-      s->reg_->transport->PostEvent(StatusKind::kQueueOverflow, s->topic(), 1, 0);
+    // One event per burst of drops, with the burst's running count, as the live transport.
+    if (!s->Deliver(*static_cast<const Msg*>(m))) {
+      ++s->dropped_in_burst_;
+      if (s->dropped_in_burst_ == 1)
+        s->reg_->state->PostEvent(StatusKind::kQueueOverflow, s->topic(), 1, 0);
+    } else {
+      s->dropped_in_burst_ = 0;
+    }
   }
   static void StatusThunk(void* self, StatusKind kind) {
     auto* s = static_cast<MemSubscriber*>(self);
@@ -74,14 +78,14 @@ class MemSubscriber final : public Subscriber<Msg> {
     }
   }
   std::shared_ptr<InMemoryTransport::Registry> reg_;
-  uint64_t dropped_reported_ = 0;
+  uint64_t dropped_in_burst_ = 0;
 };
 
 template <class Msg>
 class MemPublisher final : public Publisher<Msg> {
  public:
   MemPublisher(std::shared_ptr<InMemoryTransport::Registry> reg, const EndpointOptions& o)
-      : Publisher<Msg>(o.topic, o.profile), reg_(std::move(reg)) {}
+      : Publisher<Msg>(o.topic, o.profile, reg->state), reg_(std::move(reg)) {}
   int32_t matched() const override {
     return reg_->Count(this->topic(), msg::MessageTraits<Msg>::kDdsType);
   }
@@ -104,13 +108,10 @@ class MemPublisher final : public Publisher<Msg> {
 }  // namespace
 
 InMemoryTransport::InMemoryTransport() : registry_(std::make_shared<Registry>()) {
-  registry_->transport = this;
+  registry_->state = state();
 }
 
-InMemoryTransport::~InMemoryTransport() {
-  std::lock_guard<std::mutex> lock(registry_->mutex);
-  registry_->transport = nullptr;
-}
+InMemoryTransport::~InMemoryTransport() = default;
 
 void InMemoryTransport::InjectStatus(std::string_view topic, StatusKind kind) {
   int32_t n = 0;
@@ -133,8 +134,7 @@ void InMemoryTransport::InjectStatus(std::string_view topic, StatusKind kind) {
   }                                                                              \
   std::unique_ptr<Subscriber<msg::T>> InMemoryTransport::DoCreateSubscriber(     \
       const msg::T*, const EndpointOptions& o) {                                 \
-    auto s = std::make_unique<MemSubscriber<msg::T>>(registry_, o, &activity()); \
-    return s;                                                                    \
+    return std::make_unique<MemSubscriber<msg::T>>(registry_, o);                \
   }
 TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DEFINE_MEM_FACTORY)
 

@@ -9,6 +9,10 @@
 #include <csignal>
 #include <cstdio>
 
+#include <cstdlib>
+
+#include "dds/config.hpp"
+#include "dds/domain_lease.hpp"
 #include "dds/ping.hpp"
 #include "dds/transport.hpp"
 
@@ -27,13 +31,14 @@ std::string SelfPath(const char* argv0) {
 int main(int argc, char** argv) {
   CLI::App app{"tonus-dds-ping: one-hop DDS round-trip latency (p50/p99, microseconds)"};
   tonus::dds::PingOptions o;
-  o.dds.domain_id = 47;
+  o.dds.domain_id = 0;  // see --domain below
   o.dds.profiles_xml = TONUS_DEFAULT_PROFILES;
   o.dds.participant_profile = tonus::dds::kParticipantShm;
   std::string role = "both", transport = "profile";
   app.add_option("--role", role, "both (spawn a pong child), ping or pong")
       ->check(CLI::IsMember({"both", "ping", "pong"}));
-  app.add_option("--domain", o.dds.domain_id, "DDS domain id");
+  app.add_option("--domain", o.dds.domain_id,
+                 "DDS domain id (default: TONUS_DOMAIN_ID, else a free id leased on this host)");
   app.add_option("--profiles", o.dds.profiles_xml, "QoS profiles XML");
   app.add_option("--participant-profile", o.dds.participant_profile,
                  "participant profile (transport): tonus_participant_shm, "
@@ -44,7 +49,17 @@ int main(int argc, char** argv) {
   app.add_option("--warmup", o.warmup, "discarded round trips first");
   app.add_option("--period-ms", o.period_ms, "ms between pings (0 = back to back)");
   CLI11_PARSE(app, argc, argv);
+  tonus::dds::DomainLease lease;  // held while measuring: no other run shares the domain
   try {
+    if (app.count("--domain") == 0) {
+      const char* env = std::getenv("TONUS_DOMAIN_ID");
+      if (env != nullptr && *env != '\0') {
+        tonus::dds::ApplyEnvironment(&o.dds);
+      } else {
+        lease = tonus::dds::DomainLease::Acquire(1);
+        o.dds.domain_id = lease.base();
+      }
+    }
     o.dds.transport = tonus::dds::ParseTransportKind(transport);
     if (role == "pong") {
       std::signal(SIGTERM, OnSignal);

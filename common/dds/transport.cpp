@@ -42,8 +42,9 @@ int64_t SystemNowNs() noexcept {
       .count();
 }
 
-void Transport::PostEvent(StatusKind kind, std::string_view topic, int32_t total_count,
-                          int32_t current_count) noexcept {
+void TransportState::PostEvent(StatusKind kind, std::string_view topic, int32_t total_count,
+                               int32_t current_count) noexcept {
+  if (kind == StatusKind::kUnmatched) unmatched.fetch_add(1, std::memory_order_relaxed);
   StatusEvent e;
   e.kind = kind;
   e.topic.Set(topic);
@@ -51,6 +52,27 @@ void Transport::PostEvent(StatusKind kind, std::string_view topic, int32_t total
   e.current_count = current_count;
   e.steady_ns = SteadyNowNs();
   events_.Push(e);
+}
+
+TransportCounters TransportState::counters() const {
+  TransportCounters c;
+  c.published = published.load();
+  c.publish_failed = publish_failed.load();
+  c.received = received.load();
+  c.dropped = dropped.load();
+  c.listener_errors = listener_errors.load();
+  c.events_dropped = events_.dropped();
+  c.unmatched = unmatched.load();
+  c.sample_lost = sample_lost.load();
+  return c;
+}
+
+std::string TransportCounters::ToString() const {
+  return "published " + std::to_string(published) + " (failed " + std::to_string(publish_failed) +
+         "), received " + std::to_string(received) + " (dropped " + std::to_string(dropped) +
+         ", lost on the wire " + std::to_string(sample_lost) + "), unmatched " +
+         std::to_string(unmatched) + ", listener errors " + std::to_string(listener_errors) +
+         ", events dropped " + std::to_string(events_dropped);
 }
 
 }  // namespace tonus::dds

@@ -114,6 +114,43 @@ struct SubscriberStatus {
   uint64_t listener_errors = 0;  // exceptions caught in middleware callbacks (should stay 0)
 };
 
+// Totals over every endpoint of one transport (every process prints them on exit,
+// services/common/service.hpp). Each is a count of samples (events for `events_dropped`).
+struct TransportCounters {
+  uint64_t published = 0;        // samples the middleware accepted
+  uint64_t publish_failed = 0;   // samples the middleware refused (e.g. a lossless write that
+                                 // stayed blocked for max_blocking_time): LOST downstream
+  uint64_t received = 0;         // samples queued by subscribers
+  uint64_t dropped = 0;          // samples a full subscriber queue dropped (kDropOldest/Newest)
+  uint64_t listener_errors = 0;  // exceptions caught in middleware callbacks (should stay 0)
+  uint64_t events_dropped = 0;   // status events lost because the event queue was full
+  uint64_t unmatched = 0;        // times a matched peer went away (reader or writer side)
+  uint64_t sample_lost = 0;      // samples DDS reported lost on the wire (reader side)
+  std::string ToString() const;  // "published N (failed F), received R (dropped D), ..."
+};
+
+// What a transport shares with its endpoints: the activity signal, the status-event queue and
+// the counters. Endpoints hold it by shared_ptr, so an endpoint that outlives its transport
+// still has valid ones (and the live transport's participant stays until its last endpoint).
+class TransportState {
+ public:
+  static constexpr std::size_t kEventCapacity = 1024;
+  TransportState() : events_(kEventCapacity, Overflow::kDropOldest, &activity_) {}
+  Activity& activity() { return activity_; }
+  BoundedQueue<StatusEvent>& events() { return events_; }
+  // Pushes an event (counts unmatched / sample-lost ones). Never blocks, never throws.
+  void PostEvent(StatusKind kind, std::string_view topic, int32_t total_count,
+                 int32_t current_count) noexcept;
+  TransportCounters counters() const;
+
+  std::atomic<uint64_t> published{0}, publish_failed{0}, received{0}, dropped{0},
+      listener_errors{0}, unmatched{0}, sample_lost{0};
+
+ private:
+  Activity activity_;
+  BoundedQueue<StatusEvent> events_;
+};
+
 // One serialized sample handed to a Recorder: what rosbag2 stores (CDR with its 4-byte
 // encapsulation header, XCDR1 little endian).
 struct RecordedSample {
@@ -165,6 +202,8 @@ class Publisher {
   // history stayed full for the profile's max_blocking_time). Never throws.
   bool Publish(const Msg& m) noexcept {
     const bool ok = DoPublish(m);
+    (ok ? state_->published : state_->publish_failed).fetch_add(1, std::memory_order_relaxed);
+    (ok ? published_ : failed_).fetch_add(1, std::memory_order_relaxed);
     if (ok) {
       if (Recorder* r = recorder_.load(std::memory_order_acquire); r != nullptr)
         tap_.Tap(r, m, topic_, profile_, RecordedSample::Direction::kPublished);
@@ -180,14 +219,18 @@ class Publisher {
   const std::string& topic() const { return topic_; }
   const std::string& profile() const { return profile_; }
   void set_recorder(Recorder* r) { recorder_.store(r, std::memory_order_release); }
+  uint64_t published() const { return published_.load(std::memory_order_relaxed); }
+  uint64_t failed() const { return failed_.load(std::memory_order_relaxed); }  // refused
 
  protected:
-  Publisher(std::string topic, std::string profile)
-      : topic_(std::move(topic)), profile_(std::move(profile)) {}
+  Publisher(std::string topic, std::string profile, std::shared_ptr<TransportState> state)
+      : topic_(std::move(topic)), profile_(std::move(profile)), state_(std::move(state)) {}
   virtual bool DoPublish(const Msg& m) noexcept = 0;
 
  private:
   std::string topic_, profile_;
+  std::shared_ptr<TransportState> state_;
+  std::atomic<uint64_t> published_{0}, failed_{0};
   std::atomic<Recorder*> recorder_{nullptr};
   RecordTap tap_;
 };
@@ -239,13 +282,25 @@ class Subscriber {
 
  protected:
   Subscriber(std::string topic, std::string profile, std::size_t capacity, Overflow overflow,
-             Activity* activity)
+             std::shared_ptr<TransportState> state)
       : topic_(std::move(topic)),
         profile_(std::move(profile)),
-        queue_(capacity, overflow, activity) {}
+        state_(std::move(state)),
+        queue_(capacity, overflow, &state_->activity()) {}
   // Called by implementations on a middleware thread: copies, never blocks, never throws.
   // Returns false when the queue dropped a sample.
-  bool Deliver(const Msg& m) noexcept { return queue_.Push(m); }
+  bool Deliver(const Msg& m) noexcept {
+    const bool kept_all = queue_.Push(m);
+    if (!kept_all) state_->dropped.fetch_add(1, std::memory_order_relaxed);
+    if (kept_all || queue_.overflow() == Overflow::kDropOldest)  // the new one was queued
+      state_->received.fetch_add(1, std::memory_order_relaxed);
+    return kept_all;
+  }
+  void CountListenerError() noexcept {
+    listener_errors_++;
+    state_->listener_errors.fetch_add(1, std::memory_order_relaxed);
+  }
+  TransportState& state() { return *state_; }
   bool QueueFull() const { return queue_.full(); }
   // Overflow::kBackpressure: move samples that the middleware still holds into the queue while
   // it has room (called on the worker thread from Take).
@@ -259,16 +314,19 @@ class Subscriber {
 
  private:
   std::string topic_, profile_;
+  std::shared_ptr<TransportState> state_;  // declared before queue_: outlives it
   BoundedQueue<Msg> queue_;
   std::atomic<Recorder*> recorder_{nullptr};
   RecordTap tap_;
 };
 
 // Creates typed endpoints. One per process (FastDdsTransport owns the DomainParticipant).
+// Endpoints may be destroyed before or after their transport (they share its state); a node
+// should still destroy its endpoints first so the participant goes away with the transport.
 class Transport {
  public:
-  static constexpr std::size_t kEventCapacity = 1024;
-  Transport() : events_(kEventCapacity, Overflow::kDropOldest, &activity_) {}
+  static constexpr std::size_t kEventCapacity = TransportState::kEventCapacity;
+  Transport() : state_(std::make_shared<TransportState>()) {}
   virtual ~Transport() = default;
   Transport(const Transport&) = delete;
   Transport& operator=(const Transport&) = delete;
@@ -290,15 +348,20 @@ class Transport {
   }
 
   // Status events of every endpoint of this transport, for the worker.
-  BoundedQueue<StatusEvent>& events() { return events_; }
+  BoundedQueue<StatusEvent>& events() { return state_->events(); }
   // Notified whenever a sample or an event arrives on any endpoint of this transport.
-  Activity& activity() { return activity_; }
+  Activity& activity() { return state_->activity(); }
+  // Totals over every endpoint this transport created (also after they are gone).
+  TransportCounters counters() const { return state_->counters(); }
+  const std::shared_ptr<TransportState>& state() const { return state_; }
   // Endpoints created AFTER this call hand their samples to recorder (not owned; nullptr = off).
   void set_recorder(Recorder* recorder) { recorder_ = recorder; }
 
   // Pushes an event (implementations, and tests of nodes through InMemoryTransport).
   void PostEvent(StatusKind kind, std::string_view topic, int32_t total_count,
-                 int32_t current_count) noexcept;
+                 int32_t current_count) noexcept {
+    state_->PostEvent(kind, topic, total_count, current_count);
+  }
 
  protected:
 #define TONUS_DDS_DECLARE_FACTORY(T)                                                        \
@@ -315,8 +378,7 @@ class Transport {
     if (o->topic.empty()) o->topic = std::string(msg::MessageTraits<Msg>::kTopic);
     if (o->profile.empty()) o->profile = DefaultProfile<Msg>();
   }
-  Activity activity_;
-  BoundedQueue<StatusEvent> events_;
+  std::shared_ptr<TransportState> state_;
   Recorder* recorder_ = nullptr;
 };
 

@@ -11,6 +11,7 @@
 
 #include "dds/bounded_queue.hpp"
 #include "dds/config.hpp"
+#include "dds/domain_lease.hpp"
 #include "dds/fastdds_transport.hpp"
 #include "dds/in_memory_transport.hpp"
 #include "dds/test_messages.hpp"
@@ -194,14 +195,50 @@ TEST(InMemoryTransport, InjectedStatusReachesSubscriberAndEvents) {
                                      StatusKind::kLivelinessLost}));
 }
 
-TEST(InMemoryTransport, SubscriberMayOutliveTransport) {
+// Endpoints share the transport's state: destroying the transport first is safe and they keep
+// working (the live transport has the same rule; FastDdsTransport.EndpointsMayOutliveTransport,
+// run under valgrind by dds_transport_destroy_order_valgrind).
+TEST(InMemoryTransport, EndpointsMayOutliveTransport) {
   std::unique_ptr<Subscriber<msg::Coactivation>> sub;
+  std::unique_ptr<Publisher<msg::Coactivation>> pub;
+  std::shared_ptr<TransportState> state;
   {
     InMemoryTransport t;
     sub = t.CreateSubscriber<msg::Coactivation>();
+    pub = t.CreatePublisher<msg::Coactivation>();
+    state = t.state();
   }
   msg::Coactivation c;
   EXPECT_FALSE(sub->Take(&c));
+  c.p = 1.25;
+  EXPECT_TRUE(pub->Publish(c));
+  msg::Coactivation out;
+  ASSERT_TRUE(sub->Take(&out));
+  EXPECT_EQ(out.p, 1.25);
+  EXPECT_TRUE(state->activity().WaitFor(std::chrono::milliseconds(0)));
+  EXPECT_EQ(state->counters().published, 1u);
+  EXPECT_EQ(state->counters().received, 1u);
+  pub.reset();
+  sub.reset();
+}
+
+TEST(InMemoryTransport, CountersTotalEveryEndpoint) {
+  InMemoryTransport t;
+  EndpointOptions small;
+  small.queue_capacity = 2;
+  small.overflow = Overflow::kDropNewest;
+  auto a = t.CreateSubscriber<msg::EmgSample>(small);
+  auto b = t.CreateSubscriber<msg::EmgSample>();
+  auto pub = t.CreatePublisher<msg::EmgSample>();
+  msg::EmgSample e;
+  for (int i = 0; i < 5; ++i) EXPECT_TRUE(pub->Publish(e));
+  const TransportCounters c = t.counters();
+  EXPECT_EQ(c.published, 5u);
+  EXPECT_EQ(pub->published(), 5u);
+  EXPECT_EQ(pub->failed(), 0u);
+  EXPECT_EQ(c.received, 2u + 5u);  // a keeps 2 (drops the newest 3), b keeps all 5
+  EXPECT_EQ(c.dropped, 3u);
+  EXPECT_NE(c.ToString().find("dropped 3"), std::string::npos) << c.ToString();
 }
 
 TEST(Recorder, TapsPublishedAndTakenSamplesAsCdr) {
@@ -259,7 +296,7 @@ void ExpectLiveRoundTrip(FastDdsTransport& t, std::mt19937_64& rng, const std::s
 
 TEST(FastDdsTransport, EveryProfileAndTypeInOneProcess) {
   DdsConfig c;
-  c.domain_id = 41;
+  c.domain_id = TestDomain(0);
   c.profiles_xml = kProfiles;
   c.participant_profile = kParticipantShm;
   FastDdsTransport t(c);
@@ -274,7 +311,7 @@ TEST(FastDdsTransport, EveryParticipantProfileCreates) {
   for (const char* p :
        {kParticipantShm, kParticipantUdp, kParticipantUdpLocalhost, kParticipantBoth}) {
     DdsConfig c;
-    c.domain_id = 41;
+    c.domain_id = TestDomain(0);
     c.profiles_xml = kProfiles;
     c.participant_profile = p;
     EXPECT_NO_THROW(FastDdsTransport t(c)) << p;
@@ -283,7 +320,7 @@ TEST(FastDdsTransport, EveryParticipantProfileCreates) {
 
 TEST(FastDdsTransport, SetupErrorsNameTheCulprit) {
   DdsConfig c;
-  c.domain_id = 41;
+  c.domain_id = TestDomain(0);
   c.profiles_xml = kProfiles;
   c.participant_profile = "no_such_participant";
   try {
@@ -304,6 +341,38 @@ TEST(FastDdsTransport, SetupErrorsNameTheCulprit) {
   }
   c.profiles_xml = "/nonexistent/profiles.xml";
   EXPECT_THROW(FastDdsTransport t2(c), std::runtime_error);
+}
+
+TEST(FastDdsTransport, EndpointsMayOutliveTransport) {
+  DdsConfig c;
+  c.domain_id = TestDomain(1);
+  c.profiles_xml = kProfiles;
+  c.participant_profile = kParticipantShm;
+  std::unique_ptr<Subscriber<msg::ArmStiffness>> sub;
+  std::unique_ptr<Publisher<msg::ArmStiffness>> pub;
+  std::shared_ptr<TransportState> state;
+  {
+    FastDdsTransport t(c);
+    sub = t.CreateSubscriber<msg::ArmStiffness>();
+    pub = t.CreatePublisher<msg::ArmStiffness>();
+    state = t.state();
+  }  // the transport goes first: its participant stays until the endpoints are gone
+  for (int i = 0; i < 500 && pub->matched() < 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GE(pub->matched(), 1);
+  const msg::ArmStiffness in = testing_msgs::StiffnessSample(7);
+  ASSERT_TRUE(pub->Publish(in));
+  msg::ArmStiffness out;
+  bool got = false;
+  for (int i = 0; i < 500 && !got; ++i) {
+    got = sub->Take(&out);
+    if (!got) state->activity().WaitFor(std::chrono::milliseconds(10));
+  }
+  ASSERT_TRUE(got);
+  EXPECT_TRUE(in == out);
+  sub.reset();  // reader first, then the writer: the participant goes with the last one
+  pub.reset();
+  EXPECT_EQ(state->counters().published, 1u);
 }
 
 }  // namespace

@@ -222,14 +222,14 @@
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
-    <!-- Replay as fast as possible: reliable keep all (max 4096 samples in flight), asynchronous writer, write() blocks up to 10 s while the history is full (end-to-end backpressure), fast heartbeats (10 ms) so acks free the history quickly -->
+    <!-- Replay as fast as possible, without loss: reliable keep all (max 4096 samples in flight), SYNCHRONOUS writer (a heartbeat never announces a sample that is not on the wire yet: with an asynchronous writer a late-joining Cyclone DDS / ROS 2 reader skipped every announced-but-unsent sample, docs/dds.md), write() blocks up to 60 s while the history is full (end-to-end backpressure; a stalled reader holds the writers back), fast heartbeats (10 ms) so acks free the history quickly. Lossless processes also announce a 120 s participant lease (DdsConfig::lease_duration_s). -->
     <data_writer profile_name="tonus_replay_lossless">
       <topic><historyQos><kind>KEEP_ALL</kind></historyQos><resourceLimitsQos><max_samples>4096</max_samples><max_instances>1</max_instances><max_samples_per_instance>4096</max_samples_per_instance><allocated_samples>256</allocated_samples></resourceLimitsQos></topic>
       <qos>
-        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>10</sec><nanosec>0</nanosec></max_blocking_time></reliability>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>60</sec><nanosec>0</nanosec></max_blocking_time></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <data_sharing><kind>OFF</kind></data_sharing>
-        <publishMode><kind>ASYNCHRONOUS</kind></publishMode>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
       </qos>
       <times><heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod></times>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

@@ -59,6 +59,9 @@ dds::DdsConfig ServiceContext::MakeDdsConfig() const {
   if (!flags_.profiles_xml.empty()) config.profiles_xml = flags_.profiles_xml;
   if (!flags_.participant_profile.empty()) config.participant_profile = flags_.participant_profile;
   if (flags_.transport != "profile") config.transport = dds::ParseTransportKind(flags_.transport);
+  // Lossless: a subscriber stalled for seconds must hold the writers back, not be dropped when
+  // the 3 s discovery lease of the profiles expires (docs/dds.md, "Stalled subscribers").
+  if (flags_.lossless) config.lease_duration_s = dds::kLosslessLeaseDurationS;
   std::string why;
   if (!config.IsValid(&why)) throw std::invalid_argument("dds: " + why);
   return config;
@@ -68,7 +71,26 @@ std::unique_ptr<dds::Transport> ServiceContext::MakeTransport() const {
   const dds::DdsConfig config = MakeDdsConfig();
   spdlog::info("dds: domain {} participant profile '{}' from {}", config.domain_id,
                config.participant_profile, config.profiles_xml);
-  return std::make_unique<dds::FastDdsTransport>(config);
+  auto transport = std::make_unique<dds::FastDdsTransport>(config);
+  transports_->push_back(transport->state());
+  return transport;
+}
+
+bool ReportTransportCounters(const ServiceContext& ctx) {
+  bool clean = true;
+  for (const auto& state : ctx.transports()) {
+    const dds::TransportCounters c = state->counters();
+    const bool lost = c.publish_failed > 0 || c.dropped > 0 || c.listener_errors > 0;
+    if (lost && ctx.flags().lossless) {
+      clean = false;
+      spdlog::error("dds: {} -- samples LOST in a lossless run", c.ToString());
+    } else if (lost || c.sample_lost > 0 || c.events_dropped > 0) {
+      spdlog::warn("dds: {}", c.ToString());
+    } else {
+      spdlog::info("dds: {}", c.ToString());
+    }
+  }
+  return clean;
 }
 
 int RunService(int argc, char** argv, const std::string& name, const std::string& description,
@@ -114,7 +136,8 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
   InstallSignalHandlers();
   const ServiceContext context(name, flags, ShutdownFlag(&g_shutdown));
   try {
-    const int code = run(context);
+    int code = run(context);
+    if (!ReportTransportCounters(context) && code == 0) code = 3;
     spdlog::info("stopped (exit {})", code);
     return code;
   } catch (const std::exception& e) {

@@ -16,7 +16,8 @@
 //   }
 //
 // Exit codes: 0 clean shutdown, 1 setup error (bad config, DDS failure: the message names the
-// field or profile), 2 usage error (CLI11), 3 the node's loop ended with an error status.
+// field or profile), 2 usage error (CLI11), 3 the node's loop ended with an error status, or
+// under --lossless the middleware refused or dropped a sample (the counts are printed).
 
 #include <CLI/CLI.hpp>
 #include <atomic>
@@ -25,6 +26,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "config/yaml_config.hpp"
 #include "dds/config.hpp"
@@ -67,7 +69,12 @@ class ServiceContext {
   // DDS configuration: defaults < environment (TONUS_DOMAIN_ID, ...) < flags.
   dds::DdsConfig MakeDdsConfig() const;
   // A live Fast DDS transport from MakeDdsConfig(). Throws naming domain, profile and file.
+  // RunService prints its counters (published/failed/received/dropped/...) when run() returns.
   std::unique_ptr<dds::Transport> MakeTransport() const;
+  // State of the transports made so far (their counters outlive them).
+  const std::vector<std::shared_ptr<dds::TransportState>>& transports() const {
+    return *transports_;
+  }
   // Endpoint options for a topic: the live default profile, or the lossless replay profile with
   // backpressure under --lossless. Every service creates its endpoints through this.
   template <class Msg>
@@ -85,7 +92,13 @@ class ServiceContext {
   std::string name_;
   ServiceFlags flags_;
   ShutdownFlag shutdown_;
+  std::shared_ptr<std::vector<std::shared_ptr<dds::TransportState>>> transports_ =
+      std::make_shared<std::vector<std::shared_ptr<dds::TransportState>>>();
 };
+
+// "dds: published N (failed F), received ..." of every transport ctx made; under --lossless
+// a failed publish or a dropped sample is an error (the run lost data): returns false then.
+bool ReportTransportCounters(const ServiceContext& ctx);
 
 // The QoS profiles file: $TONUS_DDS_PROFILES, else deploy/qos/tonus_profiles.xml of the source
 // tree this binary was built from, else /etc/tonus/tonus_profiles.xml.

@@ -37,7 +37,7 @@ void Open(std::ofstream* out, const std::string& path, const std::string& header
 
 MonitorNode::MonitorNode(const MonitorOptions& options, dds::Transport& transport,
                          const service::ServiceContext& context)
-    : options_(options), transport_(transport) {
+    : options_(options), transport_(transport), domain_(context.MakeDdsConfig().domain_id) {
   ::mkdir(options_.output_dir.c_str(), 0755);
   const std::string dir = options_.output_dir + "/";
   const std::string stamps = "stamp_ns,source_stamp_ns,arrival_ns";
@@ -54,6 +54,7 @@ MonitorNode::MonitorNode(const MonitorOptions& options, dds::Transport& transpor
        stamps + Columns("md", kMatrixNames, 9) + Columns("dd", kMatrixNames, 9) +
            ",mode,stability_margin,passivity_margin");
   Open(&reasons_csv_, dir + "admittance_reasons.txt", "# stamp_ns mode reason (on every change)");
+  Open(&events_csv_, dir + "events.csv", "steady_ns,kind,topic,total_count,current_count");
   const std::size_t depth = 4096;
   posture_ = transport_.CreateSubscriber<msg::ArmPosture>(context.Endpoint<msg::ArmPosture>(depth));
   coactivation_ =
@@ -141,11 +142,29 @@ void MonitorNode::Drain() {
   if (any) last_arrival_ns_ = service::SteadyNowNs();
 }
 
+// Transport events: every one written to events.csv and counted by kind; the ones that mean
+// lost or unmatched data are also logged as warnings.
+void MonitorNode::DrainEvents() {
+  dds::StatusEvent e;
+  while (transport_.events().TryPop(&e)) {
+    const char* kind = dds::ToString(e.kind);
+    ++event_counts_[kind];
+    events_csv_ << e.steady_ns << ',' << kind << ',' << e.topic.View() << ',' << e.total_count
+                << ',' << e.current_count << '\n';
+    if (e.kind == dds::StatusKind::kSampleLost || e.kind == dds::StatusKind::kQueueOverflow ||
+        e.kind == dds::StatusKind::kIncompatibleQos ||
+        (e.kind == dds::StatusKind::kUnmatched && e.current_count == 0))
+      spdlog::warn("monitor: {} on {} (total {}, now {})", kind, e.topic.View(), e.total_count,
+                   e.current_count);
+  }
+}
+
 int MonitorNode::Run(service::ShutdownFlag shutdown) {
   const int64_t start = service::SteadyNowNs();
   while (!shutdown.requested()) {
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
     Drain();
+    DrainEvents();
     const int64_t now = service::SteadyNowNs();
     if (options_.duration_s > 0 && now - start > static_cast<int64_t>(options_.duration_s * 1e9))
       break;
@@ -156,14 +175,34 @@ int MonitorNode::Run(service::ShutdownFlag shutdown) {
     if (options_.until_admittance && counts_.admittance >= options_.until_admittance) break;
   }
   Drain();
+  DrainEvents();
   for (auto* out : {&posture_csv_, &coactivation_csv_, &stiffness_csv_, &impedance_csv_,
-                    &admittance_csv_, &reasons_csv_})
+                    &admittance_csv_, &reasons_csv_, &events_csv_})
     out->flush();
   std::ofstream summary(options_.output_dir + "/summary.yaml");
   summary << "counts:\n  posture: " << counts_.posture << "\n  coactivation: " << counts_.coactivation
           << "\n  stiffness: " << counts_.stiffness << "\n  stiffness_valid: " << counts_.stiffness_valid
           << "\n  impedance: " << counts_.impedance << "\n  admittance: " << counts_.admittance
           << "\n  admittance_fallback: " << counts_.admittance_fallback << "\n";
+  summary << "events:\n";
+  for (const auto& [kind, n] : event_counts_) summary << "  " << kind << ": " << n << "\n";
+  const uint64_t total = counts_.posture + counts_.coactivation + counts_.stiffness +
+                         counts_.impedance + counts_.admittance;
+  if (total == 0) {
+    spdlog::error(
+        "monitor: received nothing on any topic (no publisher on domain {}? a transport "
+        "mismatch, e.g. the pipeline on --transport udp and the monitor on shared memory?)",
+        domain_);
+    return 1;
+  }
+  if ((options_.until_stiffness && counts_.stiffness < options_.until_stiffness) ||
+      (options_.until_admittance && counts_.admittance < options_.until_admittance)) {
+    spdlog::error("monitor: stopped before the requested count (stiffness {} of {}, admittance "
+                  "{} of {})",
+                  counts_.stiffness, options_.until_stiffness, counts_.admittance,
+                  options_.until_admittance);
+    return 1;
+  }
   return 0;
 }
 
@@ -182,6 +221,11 @@ std::string MonitorNode::Summary() const {
     s << line;
   }
   s << "  (stiffness N/m, damping N s/m, inertia kg, p index)\n";
+  if (!event_counts_.empty()) {
+    s << "  transport events:";
+    for (const auto& [kind, n] : event_counts_) s << ' ' << kind << ' ' << n;
+    s << "\n";
+  }
   return s.str();
 }
 

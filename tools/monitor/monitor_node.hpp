@@ -31,7 +31,8 @@ class MonitorNode {
  public:
   MonitorNode(const MonitorOptions& options, dds::Transport& transport,
               const service::ServiceContext& context);
-  // Runs until shutdown or a stop condition; returns 0.
+  // Runs until shutdown or a stop condition. Returns 0, or 1 when nothing at all arrived or an
+  // --until-* count was not reached (the user asked for data and got none / too little).
   int Run(service::ShutdownFlag shutdown);
   const TopicCounts& counts() const { return counts_; }
   // Human-readable summary of what arrived (also written to summary.yaml).
@@ -39,6 +40,7 @@ class MonitorNode {
 
  private:
   void Drain();
+  void DrainEvents();
   MonitorOptions options_;
   dds::Transport& transport_;
   std::unique_ptr<dds::Subscriber<msg::ArmPosture>> posture_;
@@ -48,6 +50,8 @@ class MonitorNode {
   std::unique_ptr<dds::Subscriber<msg::AdmittanceCommand>> admittance_;
   std::ofstream posture_csv_, coactivation_csv_, stiffness_csv_, impedance_csv_, admittance_csv_;
   std::ofstream reasons_csv_;  // mode/reason changes of controller/admittance (text)
+  std::ofstream events_csv_;   // transport status events (matched, unmatched, lost, overflow...)
+  std::map<std::string, uint64_t> event_counts_;  // by StatusKind name
   std::string last_reason_;
   uint8_t last_mode_ = 255;
   TopicCounts counts_;
@@ -64,6 +68,7 @@ class MonitorNode {
   };
   std::map<std::string, Stat> stats_;
   int64_t last_arrival_ns_ = 0;
+  int domain_ = 0;  // for messages
 };
 
 }  // namespace tonus::monitor
