@@ -13,7 +13,7 @@ tonus_service_executable(NAME record SOURCES record_main.cpp DEPS tonus_replay_n
 # Unit tests: InMemoryTransport, no real DDS.
 tonus_test(NAME replay_node_test SOURCES replay_node_test.cpp DEPS tonus_replay_node tonus_dds)
 
-# Multi-process tests over Fast DDS on the private domains 70..79 (one per test case, see
+# Multi-process tests over Fast DDS on leased private domains (dds::TestDomain, see
 # replay_dds_test.cpp), so they may run in parallel. They start build/bin/tonus-replay,
 # tonus-record and tonus, so those are dependencies.
 tonus_test(NAME replay_dds_test SOURCES replay_dds_test.cpp DEPS tonus_replay_node tonus_dds)

@@ -1,5 +1,5 @@
 // Multi-process tests over Fast DDS (shared memory): the real tonus-replay / tonus-record / tonus
-// binaries against an in-process subscriber on the private domains 70..79 (one per test, so the
+// binaries against an in-process subscriber on leased private domains (one per test, so the
 // tests may run in parallel). Every check compares with what the CSV text says (independent
 // parse, test_support.hpp) or with the loader's messages bit for bit; no timing asserts.
 
@@ -9,6 +9,7 @@
 #include <chrono>
 #include <thread>
 
+#include "dds/domain_lease.hpp"
 #include "dds/fastdds_transport.hpp"
 #include "recording/bag.hpp"
 #include "replay/recording_source.hpp"
@@ -26,6 +27,9 @@ using testing::SequenceDiff;
 using testing::TempDir;
 
 const std::string kBin = TONUS_BIN_DIR;
+
+// The k-th DDS domain of this test process: leased for it alone (dds/domain_lease.hpp).
+int D(int k) { return dds::TestDomain(k); }
 
 dds::DdsConfig TestConfig(int domain) {
   dds::DdsConfig c;
@@ -126,8 +130,8 @@ class ReplayDds : public ::testing::Test {
 };
 
 TEST_F(ReplayDds, MaxSpeedLosslessDeliversEverySampleWithItsStamp) {
-  DdsSink sink(70);
-  Child replay(Concat(ReplayArgs(70, session_), Concat(kMaxSpeed, {"--summary", Path("s.yaml")})),
+  DdsSink sink(D(0));
+  Child replay(Concat(ReplayArgs(D(0), session_), Concat(kMaxSpeed, {"--summary", Path("s.yaml")})),
                Path("out"), Path("err"));
   ASSERT_TRUE(replay.started());
   const std::size_t expected = want_.emg.size() + want_.imu.size() + want_.robot.size();
@@ -154,8 +158,8 @@ TEST_F(ReplayDds, CorruptRowsAreReportedWithFileAndLineAndTheRestReplayed) {
   testing::ReplaceLine(emg, 100, "1700000000495000,1,2,3,abc,5,6,7,8");  // emg4 not a number
   testing::ReplaceLine(orientation, 50, "1700000000980000,nan,0,0,1");   // x not finite
   testing::ReplaceLine(robot, 2, "x,0,0,0,0,0,0,1,0,0,0,0,0,0,0,0,0");   // t_ns not a number
-  DdsSink sink(71);
-  Child replay(Concat(ReplayArgs(71, session_), Concat(kMaxSpeed, {"--summary", Path("s.yaml")})),
+  DdsSink sink(D(1));
+  Child replay(Concat(ReplayArgs(D(1), session_), Concat(kMaxSpeed, {"--summary", Path("s.yaml")})),
                Path("out"), Path("err"));
   const std::size_t expected = want_.emg.size() + want_.imu.size() + want_.robot.size() - 4;
   EXPECT_EQ(sink.Collect(&replay, expected), 0) << replay.err();
@@ -192,10 +196,10 @@ TEST_F(ReplayDds, RecordThenReplayFromBagGivesIdenticalMessages) {
   const std::string bag = Path("bag");
   {
     // CSV replay (domain 72) -> tonus-record -> bag.
-    Child record({kBin + "/tonus-record", "--domain", "72", "--lossless", "--output", bag,
+    Child record({kBin + "/tonus-record", "--domain", std::to_string(D(2)), "--lossless", "--output", bag,
                   "--log-level", "warn"},
                  Path("rec.out"), Path("rec.err"));
-    Child replay(Concat(ReplayArgs(72, session_), kMaxSpeed), Path("out"), Path("err"));
+    Child replay(Concat(ReplayArgs(D(2), session_), kMaxSpeed), Path("out"), Path("err"));
     EXPECT_EQ(replay.Wait(30s), 0) << replay.err();
     std::this_thread::sleep_for(300ms);  // the recorder's worker drains within 20 ms
     record.Signal(SIGINT);
@@ -212,8 +216,8 @@ TEST_F(ReplayDds, RecordThenReplayFromBagGivesIdenticalMessages) {
   EXPECT_EQ(counts["/tonus/robot/state"], want_.robot.size());
 
   // Bag replay (domain 73) -> in-process subscriber: identical to the CSV replay's messages.
-  DdsSink sink(73);
-  Child replay({kBin + "/tonus-replay", "--domain", "73", "--bag", bag, "--no-progress",
+  DdsSink sink(D(3));
+  Child replay({kBin + "/tonus-replay", "--domain", std::to_string(D(3)), "--bag", bag, "--no-progress",
                 "--max-speed", "--lossless", "--wait-subscribers", "1", "--wait-timeout", "15",
                 "--summary", Path("s.yaml")},
                Path("out2"), Path("err2"));
@@ -230,8 +234,8 @@ TEST_F(ReplayDds, RecordThenReplayFromBagGivesIdenticalMessages) {
 }
 
 TEST_F(ReplayDds, StartEndWindowAndLoopCounts) {
-  DdsSink sink(74);
-  Child replay(Concat(ReplayArgs(74, session_),
+  DdsSink sink(D(4));
+  Child replay(Concat(ReplayArgs(D(4), session_),
                       Concat(kMaxSpeed, {"--start", "0.5", "--end", "1.5", "--loops", "3",
                                          "--summary", Path("s.yaml")})),
                Path("out"), Path("err"));
@@ -293,8 +297,8 @@ TEST_F(ReplayDds, BagConvertInfoAndReplay) {
   EXPECT_EQ(again.Wait(30s), 1);
   EXPECT_NE(again.err().find("not an empty directory"), std::string::npos) << again.err();
 
-  DdsSink sink(75);
-  Child replay({kBin + "/tonus-replay", "--domain", "75", "--bag", bag, "--no-progress",
+  DdsSink sink(D(5));
+  Child replay({kBin + "/tonus-replay", "--domain", std::to_string(D(5)), "--bag", bag, "--no-progress",
                 "--max-speed", "--lossless", "--wait-subscribers", "1", "--wait-timeout", "15"},
                Path("out"), Path("err"));
   EXPECT_EQ(sink.Collect(&replay, want_.emg.size() + want_.imu.size() + want_.robot.size()), 0)
@@ -306,8 +310,8 @@ TEST_F(ReplayDds, BagConvertInfoAndReplay) {
 
 TEST_F(ReplayDds, RealTimeAtASpeedFactorDeliversTheWindow) {
   // Real-time pacing path (x 4) over the lossless profile: counts and values, no timing assert.
-  DdsSink sink(76);
-  Child replay(Concat(ReplayArgs(76, session_),
+  DdsSink sink(D(6));
+  Child replay(Concat(ReplayArgs(D(6), session_),
                       {"--speed", "4", "--lossless", "--end", "1", "--wait-subscribers", "1",
                        "--wait-timeout", "15", "--summary", Path("s.yaml")}),
                Path("out"), Path("err"));
@@ -329,18 +333,18 @@ TEST_F(ReplayDds, RealTimeAtASpeedFactorDeliversTheWindow) {
 TEST_F(ReplayDds, UnopenableRecordingAndMissingSubscribersFail) {
   // A directory without any Myo file: exit 1 naming it (no DDS traffic).
   std::filesystem::create_directories(Path("empty"));
-  Child bad({kBin + "/tonus-replay", "--domain", "77", "--myo-upper", Path("empty")},
+  Child bad({kBin + "/tonus-replay", "--domain", std::to_string(D(7)), "--myo-upper", Path("empty")},
             Path("bad.out"), Path("bad.err"));
   EXPECT_EQ(bad.Wait(20s), 1);
   EXPECT_NE(bad.err().find(Path("empty")), std::string::npos) << bad.err();
   // Nobody subscribes on domain 78: --wait-subscribers gives up after 1 s, exit 1, topics named.
-  Child lonely(Concat(ReplayArgs(78, session_),
+  Child lonely(Concat(ReplayArgs(D(8), session_),
                       {"--max-speed", "--wait-subscribers", "1", "--wait-timeout", "1"}),
                Path("lonely.out"), Path("lonely.err"));
   EXPECT_EQ(lonely.Wait(20s), 1);
   EXPECT_NE(lonely.err().find("rt/tonus/myo/emg 0"), std::string::npos) << lonely.err();
   // Bad config value: exit 1 naming the field.
-  Child speed(Concat(ReplayArgs(78, session_), {"--speed", "-1"}), Path("speed.out"),
+  Child speed(Concat(ReplayArgs(D(8), session_), {"--speed", "-1"}), Path("speed.out"),
               Path("speed.err"));
   EXPECT_EQ(speed.Wait(20s), 1);
   EXPECT_NE(speed.err().find("speed = -1"), std::string::npos) << speed.err();
@@ -348,7 +352,7 @@ TEST_F(ReplayDds, UnopenableRecordingAndMissingSubscribersFail) {
 
 TEST_F(ReplayDds, RecordStopsOnSigtermAndWritesMetadata) {
   const std::string bag = Path("bag");
-  Child record({kBin + "/tonus-record", "--domain", "79", "--output", bag, "--topics",
+  Child record({kBin + "/tonus-record", "--domain", std::to_string(D(9)), "--output", bag, "--topics",
                 "myo/emg,arm/stiffness", "--log-level", "warn"},
                Path("rec.out"), Path("rec.err"));
   std::this_thread::sleep_for(500ms);
@@ -360,10 +364,10 @@ TEST_F(ReplayDds, RecordStopsOnSigtermAndWritesMetadata) {
   EXPECT_NE(record.out().find("record: rt/tonus/arm/stiffness"), std::string::npos) << record.out();
   EXPECT_EQ(record.out().find("rt/tonus/myo/imu"), std::string::npos) << record.out();
   // --duration ends it by itself; the existing bag directory is refused (exit 1).
-  Child again({kBin + "/tonus-record", "--domain", "79", "--output", bag, "--duration", "0.2"},
+  Child again({kBin + "/tonus-record", "--domain", std::to_string(D(9)), "--output", bag, "--duration", "0.2"},
               Path("again.out"), Path("again.err"));
   EXPECT_EQ(again.Wait(10s), 1);
-  Child timed({kBin + "/tonus-record", "--domain", "79", "--output", Path("bag2"), "--duration",
+  Child timed({kBin + "/tonus-record", "--domain", std::to_string(D(9)), "--output", Path("bag2"), "--duration",
                "0.2", "--log-level", "warn"},
               Path("timed.out"), Path("timed.err"));
   EXPECT_EQ(timed.Wait(10s), 0) << timed.err();

@@ -26,17 +26,30 @@ trap cleanup EXIT
 echo "== starting the pipeline (domain $domain)"
 "${pipeline[@]}" start "${common[@]}" --log-level warn
 "$bin/tonus-monitor" --domain "$domain" --output "$out/monitor" --log-level warn \
-  >"$out/summary.txt" 2>"$out/monitor.log" &
+  --ready-file "$out/monitor_ready" >"$out/summary.txt" 2>"$out/monitor.log" &
 monitor_pid=$!
-sleep 1
+# Start only when the subscriber has matched a writer on every topic (an event, not a guess);
+# the replay then waits until the services' readers matched its writers (--wait-subscribers).
+for _ in $(seq 1200); do
+  [[ -f "$out/monitor_ready" ]] && break
+  kill -0 "$monitor_pid" 2>/dev/null || { cat "$out/monitor.log" >&2; exit 1; }
+  sleep 0.05
+done
+[[ -f "$out/monitor_ready" ]] || { echo "demo: the monitor matched no writers in 60 s" >&2; exit 1; }
 echo "== replaying $recording at speed $speed"
 "$bin/tonus-replay" --domain "$domain" --myo-upper "$recording/upper_arm" \
   --myo-forearm "$recording/forearm" --robot "$recording/robot_state.csv" --speed "$speed" \
-  --summary "$out/replay_summary.yaml" --log-level warn
-sleep 2  # the last estimates reach the subscriber
+  --wait-subscribers 1 --wait-timeout 60 --summary "$out/replay_summary.yaml" --log-level warn
+sleep 2  # the last estimates reach the subscriber (they are 10-20 ms behind the replay)
 kill -INT "$monitor_pid"
-wait "$monitor_pid"
+wait "$monitor_pid"  # exit 1 (and the script stops) when the monitor received nothing
 monitor_pid=""
+# Stated, not assumed: how many of the upper-arm IMU samples sent became postures and
+# stiffness estimates at the subscriber.
+sent_imu=$(sed -n 's|^  rt/tonus/myo/imu/upper_arm: ||p' "$out/replay_summary.yaml")
+got_posture=$(sed -n 's|^  posture: ||p' "$out/monitor/summary.yaml")
+got_stiffness=$(sed -n 's|^  stiffness: ||p' "$out/monitor/summary.yaml")
+echo "== the subscriber received $got_posture postures and $got_stiffness stiffness estimates of $sent_imu upper-arm IMU samples sent"
 "${pipeline[@]}" status "${common[@]}" || true
 "${pipeline[@]}" stop "${common[@]}"
 echo "== what a DDS subscriber received"

@@ -169,6 +169,8 @@ int main(int argc, char** argv) {
   app.add_flag("--backpressure", backpressure, "subscriber queue never drops (lossless replay)");
   app.add_flag("--late", late, "subscriber joins a running stream: from its first sample on, no hole");
   app.add_option("--consume-us", consume_us, "subscriber: us spent per sample");
+  app.add_option("--flow-bytes", config.flow_max_bytes_per_period,
+                 "writer: byte budget per 10 ms (a flow controller: asynchronous publishing)");
   CLI11_PARSE(app, argc, argv);
   if (backpressure) eo.overflow = tonus::dds::Overflow::kBackpressure;
   config.participant_profile = participant;

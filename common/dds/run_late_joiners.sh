@@ -2,6 +2,7 @@
 # ctest dds_lossless_late_joiners: readers that join a running lossless stream get every sample
 # from their join point on, with no hole (docs/dds.md, "Late joiners of a lossless stream").
 #   run_late_joiners.sh <dds_test_peer> <dds_cyclone_sub|-> <profiles.xml> <domain> <count>
+# (LATE_JOINERS_PUB_ARGS: extra writer flags, e.g. "--flow-bytes 20000" for the async case)
 # A Fast DDS writer (tonus_replay_lossless, UDPv4 loopback so Cyclone DDS can join) writes
 # <count> samples back to back into an early reader that paces it (small queue, backpressure);
 # once it is writing, a Fast DDS reader and a Cyclone DDS reader join late. Each late reader
@@ -16,7 +17,7 @@ common="--domain $domain --profiles $profiles --participant-profile tonus_partic
   >"$logs/early.log" 2>&1 &
 early=$!
 # shellcheck disable=SC2086
-"$peer" --role pub $common --count "$count" --period-ms 0 >"$logs/pub.log" 2>&1 &
+"$peer" --role pub $common --count "$count" --period-ms 0 ${LATE_JOINERS_PUB_ARGS:-} >"$logs/pub.log" 2>&1 &
 pub=$!
 # Event, not a guess: the writer matched the early reader and started writing.
 i=0

@@ -17,7 +17,7 @@ tonus_service_executable(NAME calibration SOURCES main.cpp DEPS tonus_calibratio
 tonus_test(NAME calibration_node_test SOURCES calibration_node_test.cpp
   DEPS tonus_calibration_node tonus_dds)
 
-# Multi-process, real DDS (domain 50; this service's tests own 50..59): a subscriber that joins
+# Multi-process, real DDS (a domain leased by dds_with_domain): a subscriber that joins
 # after the publication still gets the calibration (transient local), and a changed file is
 # re-published.
 add_executable(calibration_late_joiner calibration_late_joiner.cpp)
@@ -26,7 +26,8 @@ target_link_libraries(calibration_late_joiner PRIVATE tonus_calibration_node CLI
 set_target_properties(calibration_late_joiner PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 add_test(NAME calibration_late_joiner_dds
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_late_joiner.sh $<TARGET_FILE:tonus-calibration>
+  COMMAND ${TONUS_WITH_DOMAIN} 1 ${CMAKE_CURRENT_SOURCE_DIR}/run_late_joiner.sh
+    $<TARGET_FILE:tonus-calibration>
     $<TARGET_FILE:calibration_late_joiner> ${PROJECT_SOURCE_DIR}/deploy/config/calibration.yaml
-    50 ${PROJECT_SOURCE_DIR}/deploy/qos/tonus_profiles.xml)
+    @DOMAIN@ ${PROJECT_SOURCE_DIR}/deploy/qos/tonus_profiles.xml)
 set_tests_properties(calibration_late_joiner_dds PROPERTIES LABELS integration TIMEOUT 40)

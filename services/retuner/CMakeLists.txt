@@ -6,7 +6,7 @@ target_link_libraries(tonus_retuner_node PUBLIC tonus_dds tonus_admittance tonus
 tonus_service_executable(NAME retuner SOURCES main.cpp DEPS tonus_retuner_node)
 tonus_test(NAME retuner_node_test SOURCES retuner_node_test.cpp DEPS tonus_retuner_node tonus_dds)
 
-# Multi-process test on real DDS (domain 61): tonus-retuner + a publisher that is killed.
+# Multi-process test on real DDS (a leased domain): tonus-retuner + a publisher that is killed.
 add_executable(retuner_test_impedance_pub test_impedance_pub.cpp)
 target_compile_options(retuner_test_impedance_pub PRIVATE ${TONUS_WARNINGS})
 target_link_libraries(retuner_test_impedance_pub PRIVATE tonus_service)

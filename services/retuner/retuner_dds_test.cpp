@@ -1,4 +1,4 @@
-// Multi-process test on real Fast DDS (domain 61, shared memory): tonus-retuner runs as its own
+// Multi-process test on real Fast DDS (a leased domain, shared memory): tonus-retuner runs as its own
 // process; a helper process publishes arm/impedance. Adaptive once estimates flow; the helper is
 // SIGKILLed -> fallback within the configured deadline (tonus_estimate deadline 200 ms; the
 // retuner's own stale_deadline_s is 100 ms); a new helper -> adaptive again; SIGTERM -> exit 0.
@@ -15,13 +15,14 @@
 #include <vector>
 
 #include "dds/config.hpp"
+#include "dds/domain_lease.hpp"
 #include "dds/fastdds_transport.hpp"
 
 extern char** environ;
 
 namespace {
 
-constexpr int kDomain = 61;
+const int kDomain = tonus::dds::TestDomain(0);  // leased for this process alone
 const std::string kBin = TONUS_BIN_DIR;
 const std::string kProfiles = std::string(TONUS_SOURCE_DIR) + "/deploy/qos/tonus_profiles.xml";
 

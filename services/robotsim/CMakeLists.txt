@@ -10,9 +10,10 @@ tonus_test(NAME robotsim_node_test SOURCES robotsim_node_test.cpp
 target_compile_definitions(robotsim_node_test PRIVATE
   TONUS_CLOSED_LOOP_DIR="${CMAKE_BINARY_DIR}/closed_loop")
 
-# Closed loop over real Fast DDS (domains 62-64): tonus-robotsim <-> tonus-retuner, and the two
-# fixed sets; traces in build/closed_loop_dds/ (plot: services/robotsim/plot_closed_loop.gp).
+# Closed loop over real Fast DDS (3 leased domains): tonus-robotsim <-> tonus-retuner, and the
+# two fixed sets; traces in the run's private TMPDIR, removed on success (run the script by hand
+# with an OUT_DIR to keep them; plot: services/robotsim/plot_closed_loop.gp).
 add_test(NAME robotsim_closed_loop_dds
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_closed_loop_dds.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
-          ${PROJECT_SOURCE_DIR}/deploy/qos/tonus_profiles.xml ${CMAKE_BINARY_DIR}/closed_loop_dds)
+  COMMAND ${TONUS_WITH_DOMAIN} 3 ${CMAKE_CURRENT_SOURCE_DIR}/run_closed_loop_dds.sh
+          ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR}/deploy/qos/tonus_profiles.xml)
 set_tests_properties(robotsim_closed_loop_dds PROPERTIES TIMEOUT 40 LABELS multiprocess)

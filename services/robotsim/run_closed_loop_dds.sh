@@ -1,25 +1,28 @@
 #!/bin/sh
-# ctest robotsim_closed_loop_dds: the closed loop over real Fast DDS (domains 62-64, shared memory).
-#   tonus-robotsim (publish_true_impedance, start_on_adaptive) <-> tonus-retuner  (domain 62)
-#   tonus-robotsim controller fixed_low / fixed_high, no retuner                (domains 63, 64)
+# ctest robotsim_closed_loop_dds: the closed loop over real Fast DDS (3 domains from
+# $TONUS_DOMAIN_ID, default 62: D, D+1, D+2; shared memory).
+#   tonus-robotsim (publish_true_impedance, start_on_adaptive) <-> tonus-retuner  (domain D)
+#   tonus-robotsim controller fixed_low / fixed_high, no retuner                (D+1, D+2)
 # run in parallel (7 s of scenario each, real time), each writing its trace CSV. Passes when the
 # retuned loop decays after the arm stiffens (growth < 0.01) while fixed low grows (> 2, or the
 # safety stop), and the retuned relaxed RMS force is < 0.5 x that of fixed high.
-# Usage: run_closed_loop_dds.sh BIN_DIR PROFILES_XML OUT_DIR
+# Usage: run_closed_loop_dds.sh BIN_DIR PROFILES_XML [OUT_DIR]  (default $TMPDIR/closed_loop_dds;
+# ctest runs it under dds_with_domain 3: leased domains, a private TMPDIR removed on success)
 set -u
-bin=$1; profiles=$2; out=$3
+bin=$1; profiles=$2; out=${3:-${TMPDIR:-/tmp}/closed_loop_dds}
+d0=${TONUS_DOMAIN_ID:-62}; d1=$((d0 + 1)); d2=$((d0 + 2))
 mkdir -p "$out"
 common="--profiles $profiles --log-level warn"
-"$bin/tonus-retuner" --domain 62 $common > "$out/retuner.log" 2>&1 &
+"$bin/tonus-retuner" --domain $d0 $common > "$out/retuner.log" 2>&1 &
 rt=$!
 printf 'publish_true_impedance: true\nstart_on_adaptive: true\nstop_at_end: true\n' > "$out/retuned.yaml"
 printf 'controller: fixed_low\nstop_at_end: true\n' > "$out/fixed_low.yaml"
 printf 'controller: fixed_high\nstop_at_end: true\n' > "$out/fixed_high.yaml"
-"$bin/tonus-robotsim" --domain 62 $common --config "$out/retuned.yaml" --trace "$out/retuned.csv" > "$out/retuned.log" 2>&1 &
+"$bin/tonus-robotsim" --domain $d0 $common --config "$out/retuned.yaml" --trace "$out/retuned.csv" > "$out/retuned.log" 2>&1 &
 p1=$!
-"$bin/tonus-robotsim" --domain 63 $common --config "$out/fixed_low.yaml" --trace "$out/fixed_low.csv" > "$out/fixed_low.log" 2>&1 &
+"$bin/tonus-robotsim" --domain $d1 $common --config "$out/fixed_low.yaml" --trace "$out/fixed_low.csv" > "$out/fixed_low.log" 2>&1 &
 p2=$!
-"$bin/tonus-robotsim" --domain 64 $common --config "$out/fixed_high.yaml" --trace "$out/fixed_high.csv" > "$out/fixed_high.log" 2>&1 &
+"$bin/tonus-robotsim" --domain $d2 $common --config "$out/fixed_high.yaml" --trace "$out/fixed_high.csv" > "$out/fixed_high.log" 2>&1 &
 p3=$!
 wait $p1; r1=$?
 wait $p2; r2=$?

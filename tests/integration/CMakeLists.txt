@@ -1,7 +1,8 @@
-# Multi-process integration tests: real service processes on private DDS domains (80-99).
+# Multi-process integration tests: real service processes on DDS domains leased for the run
+# (dds::TestDomain), files under $TMPDIR removed on success.
 add_library(tonus_pipeline_fixture STATIC pipeline_fixture.cpp)
 target_include_directories(tonus_pipeline_fixture PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tonus_pipeline_fixture PUBLIC tonus_launch tonus_core)
+target_link_libraries(tonus_pipeline_fixture PUBLIC tonus_launch tonus_core tonus_dds GTest::gtest)
 target_compile_definitions(tonus_pipeline_fixture PUBLIC
   TONUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TONUS_SOURCE_DIR_BUILD_TESTS="${CMAKE_BINARY_DIR}/tests")
 
@@ -34,3 +35,4 @@ if(TARGET tonus_idl_cyclone)
 endif()
 tonus_integration_test(integration_failover_test failover_test.cpp)
 tonus_integration_test(integration_bad_input_test bad_input_test.cpp)
+tonus_integration_test(integration_stall_test stall_test.cpp)

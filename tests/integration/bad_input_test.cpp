@@ -10,6 +10,7 @@
 #include <fstream>
 #include <regex>
 
+#include "dds/domain_lease.hpp"
 #include "pipeline_fixture.hpp"
 #include "recording/myo_csv.hpp"
 #include "recording/robot_state_csv.hpp"
@@ -49,7 +50,8 @@ struct Outcome {
 
 Outcome RunService(const std::string& service, const std::string& config, const std::string& dir) {
   const std::string log = dir + "/" + service + "_" + std::to_string(std::rand()) + ".log";
-  launch::ChildProcess p({launch::Bin("tonus-" + service), "--config", config, "--domain", "87"},
+  launch::ChildProcess p({launch::Bin("tonus-" + service), "--config", config, "--domain",
+                          std::to_string(dds::TestDomain(0))},
                          log);
   const auto code = p.Wait(std::chrono::seconds(20));
   if (!code) {
@@ -85,6 +87,7 @@ TEST(BadConfig, EveryServiceNamesTheField) {
       EXPECT_NE(bad.log.find(c.field), std::string::npos) << tag << ": " << bad.log;
     }
   }
+  if (!::testing::Test::HasFailure()) launch::RemoveTree(dir);
 }
 
 // Corrupts line `line` (1-based) of `path` by replacing its second field with `value`.
@@ -123,13 +126,17 @@ TEST(CorruptRecording, BadRowsAreReportedWithFileAndLineAndTheRestReplayed) {
   CorruptLine(robot, 20, "x1");
   const std::string summary = dir + "/summary.yaml";
   launch::ChildProcess replay(
-      {launch::Bin("tonus-replay"), "--domain", "88", "--myo-upper", rec + "/upper_arm",
+      {launch::Bin("tonus-replay"), "--domain", std::to_string(dds::TestDomain(1)), "--myo-upper",
+       rec + "/upper_arm",
        "--myo-forearm", rec + "/forearm", "--robot", robot, "--speed", "200", "--summary", summary},
       dir + "/replay.log");
   const auto code = replay.Wait(std::chrono::seconds(60));
   ASSERT_TRUE(code.has_value());
-  EXPECT_EQ(*code, 0) << replay.Log();
+  // Nobody subscribes on this domain: the replay says so and exits 1 (issue 13: failures that
+  // speak), after reporting the corrupt rows and writing its summary.
+  EXPECT_EQ(*code, 1) << replay.Log();
   const std::string log = replay.Log();
+  EXPECT_NE(log.find("sent into nothing"), std::string::npos) << log;
   for (const auto& where : {emg + ":50", emg + ":51", orientation + ":30", robot + ":20"})
     EXPECT_NE(log.find(where), std::string::npos) << where << " not reported:\n" << log;
   const YAML::Node s = YAML::LoadFile(summary);
@@ -138,6 +145,22 @@ TEST(CorruptRecording, BadRowsAreReportedWithFileAndLineAndTheRestReplayed) {
   EXPECT_EQ(s["sent"]["rt/tonus/myo/imu"].as<std::size_t>(),
             good_upper.imu.size() + good_fore.imu.size() - 1);
   EXPECT_EQ(s["sent"]["rt/tonus/robot/state"].as<std::size_t>(), good_robot.states.size() - 1);
+  if (!::testing::Test::HasFailure()) launch::RemoveTree(dir);
+}
+
+// A monitor that received nothing (no publisher on its domain, or a transport mismatch) says
+// so and exits 1.
+TEST(FailuresSpeak, MonitorThatReceivedNothingExitsOne) {
+  const std::string dir = launch::MakeTempDir("monitor_nothing");
+  launch::ChildProcess monitor({launch::Bin("tonus-monitor"), "--domain",
+                                std::to_string(dds::TestDomain(2)), "--output", dir + "/out",
+                                "--duration", "1.5"},
+                               dir + "/monitor.log");
+  const auto code = monitor.Wait(std::chrono::seconds(60));
+  ASSERT_TRUE(code.has_value()) << monitor.Log();
+  EXPECT_EQ(*code, 1) << monitor.Log();
+  EXPECT_NE(monitor.Log().find("received nothing"), std::string::npos) << monitor.Log();
+  if (!::testing::Test::HasFailure()) launch::RemoveTree(dir);
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
  * writes every decoded sample to CSV with the same columns (and %.17g digits) as tonus-monitor,
  * so a test can compare the two vendors' decodings value for value.
  *   cyclone_tap <domain> <out_dir> <duration_s>
- * Runs until SIGTERM/SIGINT or duration. Needs CYCLONEDDS_URI (loopback, unicast peers). */
+ * Runs until SIGTERM/SIGINT or duration. Writes <out_dir>/cyclone_ready once both readers have
+ * a matched writer (the event the test waits for before the replay). Needs CYCLONEDDS_URI
+ * (loopback, unicast peers). */
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,7 +30,8 @@ static dds_entity_t make_reader(dds_entity_t pp, const dds_topic_descriptor_t* d
     exit(3);
   }
   /* Reliable keep-all: compatible with both the live (keep-last) and the lossless replay
-   * (keep-all) writers; XCDR1, what Fast DDS 2.9 writes. */
+   * (keep-all) writers; XCDR1, what Fast DDS 2.9 writes. Volatile: a late joiner, as any
+   * ROS 2 / Cyclone subscriber would be. */
   dds_qos_t* qos = dds_create_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
   dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
@@ -88,9 +91,27 @@ int main(int argc, char** argv) {
     pa[i] = &a[i];
   }
   long ns = 0, na = 0;
+  int ready = 0;
   struct timespec start, now;
   clock_gettime(CLOCK_MONOTONIC, &start);
   while (!g_stop) {
+    if (!ready) {
+      dds_subscription_matched_status_t ms, ma;
+      if (dds_get_subscription_matched_status(rs, &ms) == 0 &&
+          dds_get_subscription_matched_status(ra, &ma) == 0 && ms.current_count > 0 &&
+          ma.current_count > 0) {
+        char tmp[1024], done[1024];
+        snprintf(tmp, sizeof tmp, "%s/cyclone_ready.tmp", argv[2]);
+        snprintf(done, sizeof done, "%s/cyclone_ready", argv[2]);
+        FILE* f = fopen(tmp, "w");
+        if (f) {
+          fputs("ready\n", f);
+          fclose(f);
+          rename(tmp, done);
+        }
+        ready = 1;
+      }
+    }
     int n = dds_take(rs, ps, info, kBatch, kBatch);
     for (int i = 0; i < n; ++i) {
       if (!info[i].valid_data) continue;

@@ -21,12 +21,11 @@ std::map<long long, std::vector<double>> ByStamp(const core::CsvTable& t) {
 
 TEST(CycloneSubscriber, DecodesStiffnessAndAdmittanceIdentically) {
   PipelineOptions options;
-  options.domain = 83;
   options.participant_profile = "tonus_participant_udp_localhost";  // Cyclone speaks UDP
   options.with_cyclone = true;
   PipelineRun run("cyclone", options);
   ASSERT_EQ(run.Replay(), 0) << run.Logs();
-  run.StopSubscribers();
+  ASSERT_EQ(run.StopSubscribers(), 0) << run.Logs();
   const core::CsvTable fast_k = core::ReadCsv(run.MonitorCsv("stiffness"));
   const core::CsvTable cyc_k = core::ReadCsv(run.dir() + "/cyclone_stiffness.csv");
   const core::CsvTable fast_a = core::ReadCsv(run.MonitorCsv("admittance"));
@@ -45,8 +44,10 @@ TEST(CycloneSubscriber, DecodesStiffnessAndAdmittanceIdentically) {
       ASSERT_EQ(row[fast_k.Require(col)], it->second[cyc_k.Require(col)]) << col;
     ++compared;
   }
-  // Admittance: the retuner publishes on its own clock; compare every sample Cyclone got with
-  // the Fast DDS subscriber's sample of the same stamp.
+  // Admittance: the retuner publishes on its own clock on the live command profile (reliable
+  // keep-last 10, never replayed), so which commands each subscriber holds depends on its
+  // scheduling: compare every command both got, value for value (no share of the stream is
+  // assumed), and require a real overlap.
   ASSERT_GT(cyc_a.rows.size(), 10u) << run.Logs();
   const auto fast_a_by_stamp = ByStamp(fast_a);
   std::size_t matched = 0;
@@ -58,7 +59,9 @@ TEST(CycloneSubscriber, DecodesStiffnessAndAdmittanceIdentically) {
                                   "stability_margin", "passivity_margin"})
       ASSERT_EQ(row[cyc_a.Require(col)], it->second[fast_a.Require(col)]) << col;
   }
-  EXPECT_GT(matched, cyc_a.rows.size() * 9 / 10);
+  EXPECT_GE(matched, 10u) << "commands received by both subscribers";
+  RecordProperty("admittance_compared", static_cast<int>(matched));
+  EXPECT_TRUE(run.Finish().empty()) << run.Logs();
   RecordProperty("stiffness_compared", static_cast<int>(compared));
 }
 

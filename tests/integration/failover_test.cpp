@@ -20,12 +20,12 @@ int64_t SystemNs() {
 
 TEST(Failover, KilledImpedancePublisherGivesFallbackThenAdaptiveAfterRestart) {
   PipelineOptions options;
-  options.domain = 85;
   options.lossless = false;   // live QoS: deadlines and liveliness as deployed
   options.replay_speed = 1.0;  // real time
   PipelineRun run("failover", options);
   run.StartReplay();
-  // After the posture calibration hold and the MVC phase the chain is adaptive.
+  // After the posture calibration hold and the MVC phase the chain is adaptive (real time: this
+  // wait is part of the scenario, not a synchronisation guess).
   std::this_thread::sleep_for(std::chrono::seconds(10));
   const int64_t kill_ns = SystemNs();
   run.Service("damping")->Kill();
@@ -33,7 +33,7 @@ TEST(Failover, KilledImpedancePublisherGivesFallbackThenAdaptiveAfterRestart) {
   const int64_t restart_ns = SystemNs();
   run.StartService("damping");
   ASSERT_EQ(run.WaitReplay(), 0) << run.Logs();
-  run.StopSubscribers();
+  ASSERT_EQ(run.StopSubscribers(), 0) << run.Logs();
 
   const core::CsvTable a = core::ReadCsv(run.MonitorCsv("admittance"));
   const std::size_t arrival = a.Require("arrival_ns"), mode = a.Require("mode");
@@ -63,6 +63,9 @@ TEST(Failover, KilledImpedancePublisherGivesFallbackThenAdaptiveAfterRestart) {
   // The reason was published with the fallback.
   const std::string reasons = launch::ReadFile(run.dir() + "/monitor/admittance_reasons.txt");
   EXPECT_NE(reasons.find(" 1 "), std::string::npos) << reasons;
+  // Every process but the killed damping service exits 0 when stopped.
+  const std::vector<std::string> bad = run.Finish();
+  EXPECT_TRUE(bad.empty()) << ::testing::PrintToString(bad) << "\n" << run.Logs();
 }
 
 }  // namespace

@@ -1,12 +1,35 @@
 #include "pipeline_fixture.hpp"
 
+#include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <fstream>
 #include <stdexcept>
 #include <thread>
 
+#include "dds/domain_lease.hpp"
+
 namespace tonus::testing {
+namespace {
+
+bool Exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+// Rows in a CSV file (lines minus the header); the monitor writes one line per sample.
+std::size_t Lines(const std::string& path) {
+  std::ifstream in(path);
+  std::size_t n = 0;
+  std::string line;
+  while (std::getline(in, line)) ++n;
+  return n;
+}
+
+int g_next_domain_offset = 0;  // each run of a test process gets its own leased domain
+
+}  // namespace
 
 std::vector<std::string> CommonArgs(const PipelineOptions& options) {
   std::vector<std::string> args = {"--domain", std::to_string(options.domain),
@@ -35,13 +58,27 @@ void PipelineRun::StartService(const std::string& name) {
                                    ServiceArgs(name), dir_ + "/" + name + ".log"));
 }
 
+void PipelineRun::WaitForFile(const std::string& path, const std::string& who) {
+  // Generous: discovery on a loaded 2-core machine shared with other builds.
+  const bool ok = launch::WaitUntil(
+      [&] {
+        for (auto& [n, p] : services_)
+          if (!p->Running()) return true;  // reported below
+        return Exists(path);
+      },
+      std::chrono::seconds(90));
+  for (auto& [n, p] : services_)
+    if (!p->Running()) throw std::runtime_error("tonus-" + n + " exited at start:\n" + p->Log());
+  if (!ok || !Exists(path))
+    throw std::runtime_error(who + " did not report matched writers within 90 s:\n" + Logs());
+}
+
 PipelineRun::PipelineRun(const std::string& name, const PipelineOptions& options)
     : dir_(launch::MakeTempDir(name)), options_(options) {
-  for (const auto& s : options_.services) {
-    StartService(s);
-    if (s == "calibration") std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  }
-  std::vector<std::string> monitor = {launch::Bin("tonus-monitor"), "--output", dir_ + "/monitor"};
+  if (options_.domain < 0) options_.domain = dds::TestDomain(g_next_domain_offset++);
+  for (const auto& s : options_.services) StartService(s);
+  std::vector<std::string> monitor = {launch::Bin("tonus-monitor"), "--output", dir_ + "/monitor",
+                                      "--ready-file", dir_ + "/monitor_ready"};
   for (const auto& a : CommonArgs(options_)) monitor.push_back(a);
   monitor_ = std::make_unique<launch::ChildProcess>(monitor, dir_ + "/monitor.log");
   if (options_.with_cyclone)
@@ -49,16 +86,23 @@ PipelineRun::PipelineRun(const std::string& name, const PipelineOptions& options
         std::vector<std::string>{std::string(TONUS_SOURCE_DIR_BUILD_TESTS) + "/cyclone_tap",
                                  std::to_string(options_.domain), dir_, "600"},
         dir_ + "/cyclone.log");
-  // Discovery of every endpoint before the replay starts (it also waits for subscribers).
-  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
-  for (auto& [n, p] : services_)
-    if (!p->Running()) throw std::runtime_error("tonus-" + n + " exited at start:\n" + p->Log());
+  // Events, not a guess: every subscriber has matched a writer on each of its topics (the
+  // replay then waits for the services' readers itself, --wait-subscribers).
+  WaitForFile(dir_ + "/monitor_ready", "tonus-monitor");
+  if (cyclone_) WaitForFile(dir_ + "/cyclone_ready", "cyclone_tap");
 }
 
 PipelineRun::~PipelineRun() {
-  if (replay_) replay_->Kill();
-  StopSubscribers();
-  for (auto& [n, p] : services_) p->Stop(std::chrono::seconds(3));
+  if (!finished_) {
+    const std::vector<std::string> bad = Finish();
+    for (const auto& b : bad) ADD_FAILURE() << "process did not exit cleanly: " << b;
+    if (!bad.empty()) ADD_FAILURE() << Logs();
+  }
+  const ::testing::UnitTest* unit = ::testing::UnitTest::GetInstance();
+  if (unit->Passed() && !::testing::Test::HasFailure())
+    launch::RemoveTree(dir_);
+  else
+    std::fprintf(stderr, "PipelineRun: kept %s for inspection\n", dir_.c_str());
 }
 
 launch::ChildProcess* PipelineRun::Service(const std::string& name) {
@@ -77,12 +121,13 @@ void PipelineRun::StartReplay(const std::vector<std::string>& extra_args) {
   const std::string& r = options_.recording;
   std::vector<std::string> argv = {launch::Bin("tonus-replay"), "--myo-upper", r + "/upper_arm",
                                    "--myo-forearm", r + "/forearm", "--robot",
-                                   r + "/robot_state.csv", "--summary", ReplaySummary()};
+                                   r + "/robot_state.csv", "--summary", ReplaySummary(),
+                                   "--wait-subscribers", "1", "--wait-timeout", "90"};
   for (const auto& a : CommonArgs(options_)) argv.push_back(a);
   if (options_.replay_speed > 0)
     argv.insert(argv.end(), {"--speed", std::to_string(options_.replay_speed)});
   else
-    argv.insert(argv.end(), {"--max-speed", "--wait-subscribers", "1"});
+    argv.insert(argv.end(), {"--max-speed"});
   for (const auto& a : extra_args) argv.push_back(a);
   replay_ = std::make_unique<launch::ChildProcess>(argv, dir_ + "/replay.log");
 }
@@ -96,13 +141,50 @@ int PipelineRun::WaitReplay(std::chrono::seconds timeout) {
   return *code;
 }
 
-void PipelineRun::StopSubscribers() {
-  // Let the chain drain: the monitor has written everything once nothing arrives for a while.
+int PipelineRun::StopSubscribers() {
+  // The chain drains after the replay: wait until the monitor's files stop growing (nothing new
+  // for 3 s; the lossless replay has already waited for every acknowledgement of its writers).
   if (monitor_ && monitor_->Running()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-    monitor_->Stop(std::chrono::seconds(5));
+    std::size_t last = 0;
+    int quiet_polls = 0;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (quiet_polls < 6 && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      std::size_t now = 0;
+      for (const char* t : {"posture", "coactivation", "stiffness", "impedance", "admittance"})
+        now += Lines(MonitorCsv(t));
+      quiet_polls = now == last ? quiet_polls + 1 : 0;
+      last = now;
+    }
+    exit_codes_["monitor"] = monitor_->Stop(std::chrono::seconds(10));
   }
-  if (cyclone_ && cyclone_->Running()) cyclone_->Stop(std::chrono::seconds(5));
+  if (cyclone_ && cyclone_->Running()) exit_codes_["cyclone"] = cyclone_->Stop(std::chrono::seconds(10));
+  return exit_codes_.count("monitor") ? exit_codes_["monitor"] : -1;
+}
+
+std::vector<std::string> PipelineRun::Finish() {
+  finished_ = true;
+  std::vector<std::string> bad;
+  if (replay_ && replay_->Running()) {
+    replay_->Kill();
+    bad.push_back("replay: still running at teardown (killed)");
+  }
+  StopSubscribers();
+  // Downstream first, one at a time (never a burst of simultaneous participant removals).
+  for (auto it = services_.rbegin(); it != services_.rend(); ++it) {
+    auto& [n, p] = *it;
+    if (p->killed()) continue;
+    const bool was_running = p->Running();
+    const int code = p->Stop(std::chrono::seconds(10));
+    exit_codes_[n] = code;
+    if (code != 0 || !was_running)
+      bad.push_back("tonus-" + n + ": exit " + std::to_string(code) +
+                    (was_running ? "" : " (had exited before teardown)"));
+  }
+  for (const char* who : {"monitor", "cyclone"})
+    if (exit_codes_.count(who) && exit_codes_[who] != 0)
+      bad.push_back(std::string(who) + ": exit " + std::to_string(exit_codes_[who]));
+  return bad;
 }
 
 std::string PipelineRun::Logs() const {

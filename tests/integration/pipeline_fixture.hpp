@@ -1,7 +1,13 @@
 #pragma once
 // A whole Tonus pipeline on a private DDS domain for one test: the services, an independent
 // subscriber (tonus-monitor, writing CSV), optionally a Cyclone DDS subscriber, and a replay.
+// Domains come from the host-wide lease (dds/domain_lease.hpp) and the files go to a fresh
+// directory under $TMPDIR, removed when the test passed. Synchronisation is by events: the run
+// starts the replay only once the monitor (and the Cyclone tap) report a matched writer on
+// every topic, and the replay itself waits for its subscribers. At teardown every process that
+// the test did not kill on purpose must exit 0 (a non-zero exit, a crash or a hang fails it).
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,7 +18,7 @@
 namespace tonus::testing {
 
 struct PipelineOptions {
-  int domain = 80;
+  int domain = -1;  // -1 = a domain leased for this run (dds::TestDomain)
   bool lossless = true;                  // every endpoint reliable keep-all, replay at max speed
   std::string participant_profile = "tonus_participant_shm";
   std::vector<std::string> services = {"calibration", "posture", "coactivation",
@@ -25,6 +31,7 @@ struct PipelineOptions {
 class PipelineRun {
  public:
   PipelineRun(const std::string& name, const PipelineOptions& options);
+  // Stops everything (if Finish() was not called) and removes dir() unless a test failed.
   ~PipelineRun();
 
   // Starts the replay and waits for it and for the subscribers to drain. Returns its exit code.
@@ -32,12 +39,20 @@ class PipelineRun {
   // Non-blocking form: StartReplay, then WaitReplay (exit code, -1 on timeout).
   void StartReplay(const std::vector<std::string>& extra_args = {});
   int WaitReplay(std::chrono::seconds timeout = std::chrono::seconds(240));
-  // Stops the subscribers (the monitor writes its CSV on exit).
-  void StopSubscribers();
+  // Stops the subscribers once they hold everything the pipeline published (the counts the
+  // services print at exit are not needed: the monitor stops when nothing new arrived for
+  // `quiet`), then writes its CSV. Returns the monitor's exit code.
+  int StopSubscribers();
+  // Stops every process still running and returns "name: exit code" of each one that did not
+  // exit 0 (killed-on-purpose processes are skipped); empty = all clean.
+  std::vector<std::string> Finish();
   launch::ChildProcess* Service(const std::string& name);
+  launch::ChildProcess* Monitor() { return monitor_.get(); }
+  launch::ChildProcess* ReplayProcess() { return replay_.get(); }
   std::vector<std::string> ServiceArgs(const std::string& name) const;
   void StartService(const std::string& name);
 
+  int domain() const { return options_.domain; }
   const std::string& dir() const { return dir_; }
   std::string MonitorCsv(const std::string& topic) const { return dir_ + "/monitor/" + topic + ".csv"; }
   std::string ReplaySummary() const { return dir_ + "/replay_summary.yaml"; }
@@ -45,11 +60,14 @@ class PipelineRun {
   const PipelineOptions& options() const { return options_; }
 
  private:
+  void WaitForFile(const std::string& path, const std::string& who);
   std::string dir_;
   PipelineOptions options_;
   std::vector<std::pair<std::string, std::unique_ptr<launch::ChildProcess>>> services_;
   std::unique_ptr<launch::ChildProcess> monitor_, cyclone_;
   std::unique_ptr<launch::ChildProcess> replay_;
+  std::map<std::string, int> exit_codes_;  // processes stopped so far
+  bool finished_ = false;
 };
 
 std::vector<std::string> CommonArgs(const PipelineOptions& options);

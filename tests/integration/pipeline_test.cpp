@@ -25,7 +25,6 @@ class PipelineReplay : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     PipelineOptions options;
-    options.domain = 81;
     run_ = new PipelineRun("pipeline_replay", options);
     replay_code_ = run_->Replay();
     run_->StopSubscribers();
@@ -158,6 +157,18 @@ TEST_F(PipelineReplay, AdmittanceStaysWithinBoundsAndPassive) {
       EXPECT_LE(row[dd + j], 200.0 + 1e-9);
     }
     EXPECT_GE(row[pm], -1e-9);
+  }
+}
+
+// Every process exits 0 when stopped (no abort at shutdown, nothing lost under --lossless: a
+// lost sample makes a service exit 3) and prints its transport counters on exit.
+TEST_F(PipelineReplay, EveryProcessExitsCleanlyAndPrintsItsCounts) {
+  const std::vector<std::string> bad = run_->Finish();
+  EXPECT_TRUE(bad.empty()) << ::testing::PrintToString(bad) << "\n" << run_->Logs();
+  for (const char* service : {"posture", "coactivation", "stiffness", "damping", "retuner"}) {
+    const std::string log = run_->Service(service)->Log();
+    EXPECT_NE(log.find("dds: published"), std::string::npos) << service << ":\n" << log;
+    EXPECT_NE(log.find("(failed 0), received"), std::string::npos) << service << ":\n" << log;
   }
 }
 

@@ -11,6 +11,7 @@
 // Last line: latency_p50_us=.. latency_p99_us=.. dds_hop_p50_us=.. sent=.. received=..
 //            realtime_factor=..
 
+#include <cstdlib>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include <iostream>
 #include <thread>
 
+#include "dds/domain_lease.hpp"
 #include "dds/fastdds_transport.hpp"
 #include "dds/ping.hpp"
 #include "tools/bench/bench.hpp"
@@ -27,7 +29,7 @@ namespace tonus::bench {
 namespace {
 
 struct Args {
-  int domain = 93;
+  int domain = -1;  // -1: TONUS_DOMAIN_ID, else a free id leased on this host (Run)
   std::string recording = std::string(TONUS_BENCH_SOURCE_DIR) + "/replay/data/session-p5p7";
   std::string participant_profile = "tonus_participant_shm";
   double speed = 1.0;
@@ -188,7 +190,8 @@ const bool kRegistered = RegisterBench(
     "pipeline", "sensor-to-admittance latency vs a bare DDS hop; lossless counts at max speed",
     [](CLI::App* app) {
       auto args = std::make_shared<Args>();
-      app->add_option("--domain", args->domain, "private DDS domain id")->capture_default_str();
+      app->add_option("--domain", args->domain,
+                      "private DDS domain id (default: TONUS_DOMAIN_ID, else a free leased id)");
       app->add_option("--recording", args->recording, "Myo CSV session directory")
           ->capture_default_str();
       app->add_option("--participant-profile", args->participant_profile,
@@ -198,7 +201,20 @@ const bool kRegistered = RegisterBench(
           ->capture_default_str();
       app->add_option("--ping-samples", args->ping_samples, "bare DDS round trips")
           ->capture_default_str();
-      return [args] { return Run(*args); };
+      return [args] {
+        dds::DomainLease lease;  // held while the benchmark runs
+        Args resolved = *args;
+        if (resolved.domain < 0) {
+          const char* env = std::getenv("TONUS_DOMAIN_ID");
+          if (env != nullptr && *env != '\0') {
+            resolved.domain = std::atoi(env);
+          } else {
+            lease = dds::DomainLease::Acquire(1);
+            resolved.domain = lease.base();
+          }
+        }
+        return Run(resolved);
+      };
     });
 
 }  // namespace

@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
+#include <filesystem>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -61,14 +63,22 @@ std::optional<int> ChildProcess::Wait(std::chrono::milliseconds timeout) {
 
 int ChildProcess::Stop(std::chrono::milliseconds grace) {
   if (!Running()) return *status_;
+  kill(pid_, SIGCONT);
   kill(pid_, SIGTERM);
   if (auto code = Wait(grace)) return *code;
   Kill();
   return *status_;
 }
 
+bool ChildProcess::Signal(int sig) {
+  if (!Running()) return false;
+  return ::kill(pid_, sig) == 0;
+}
+
 void ChildProcess::Kill() {
   if (!Running()) return;
+  killed_ = true;
+  kill(pid_, SIGCONT);  // a stopped process must run to die promptly
   kill(pid_, SIGKILL);
   Wait(std::chrono::seconds(10));
 }
@@ -84,10 +94,18 @@ std::string ChildProcess::CommandLine() const {
 std::string Bin(const std::string& name) { return std::string(TONUS_LAUNCH_BIN_DIR) + "/" + name; }
 
 std::string MakeTempDir(const std::string& name) {
+  const char* tmp = std::getenv("TMPDIR");
   char pattern[512];
-  std::snprintf(pattern, sizeof pattern, "%s/tonus_%s_XXXXXX", "/tmp", name.c_str());
-  if (!mkdtemp(pattern)) throw std::runtime_error("mkdtemp failed for " + name);
+  std::snprintf(pattern, sizeof pattern, "%s/tonus_%s_XXXXXX", tmp && *tmp ? tmp : "/tmp",
+                name.c_str());
+  if (!mkdtemp(pattern)) throw std::runtime_error(std::string("mkdtemp failed for ") + pattern);
   return pattern;
+}
+
+bool RemoveTree(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::remove_all(path, ec);
+  return !ec;
 }
 
 std::string ReadFile(const std::string& path) {

@@ -23,7 +23,10 @@ class ChildProcess {
   bool Running();
   // SIGTERM, then SIGKILL after `grace`. Returns the exit code, or -signal if killed.
   int Stop(std::chrono::milliseconds grace = std::chrono::seconds(5));
-  void Kill();  // SIGKILL, reaped
+  void Kill();  // SIGKILL, reaped; killed() says so afterwards
+  bool killed() const { return killed_; }
+  // Sends a signal (e.g. SIGSTOP / SIGCONT to stall a subscriber); false when not running.
+  bool Signal(int sig);
   // Waits for exit; nullopt on timeout (the process keeps running).
   std::optional<int> Wait(std::chrono::milliseconds timeout);
   std::string Log() const;
@@ -35,12 +38,15 @@ class ChildProcess {
   std::string log_path_;
   pid_t pid_ = -1;
   std::optional<int> status_;
+  bool killed_ = false;
 };
 
 // build/bin/<name>
 std::string Bin(const std::string& name);
-// A fresh directory under the test temp dir.
+// A fresh directory under $TMPDIR (else /tmp): tonus_<name>_XXXXXX.
 std::string MakeTempDir(const std::string& name);
+// Removes a directory tree; false (and nothing thrown) when it could not.
+bool RemoveTree(const std::string& path);
 std::string ReadFile(const std::string& path);
 // Polls `predicate` every 50 ms until true or timeout; returns its last value.
 template <class Predicate>

@@ -1,5 +1,6 @@
 // tonus-monitor: subscribes to the estimates and commands like any other DDS application would,
-// writes them to CSV (with arrival times) and prints a summary at the end.
+// writes them to CSV (with arrival times) and transport events to events.csv, and prints a
+// summary at the end. Exit 1 when nothing arrived (or an --until-* count was not reached).
 #include <iostream>
 
 #include "tools/monitor/monitor_node.hpp"
@@ -17,6 +18,9 @@ int main(int argc, char** argv) {
                        "stop after N arm/stiffness messages");
         app.add_option("--until-admittance", options.until_admittance,
                        "stop after N controller/admittance messages");
+        app.add_option("--ready-file", options.ready_file,
+                       "write this file once every topic has a matched writer (start the "
+                       "replay after it appears: then nothing is missed at the start)");
       },
       [&](const tonus::service::ServiceContext& ctx) {
         auto transport = ctx.MakeTransport();

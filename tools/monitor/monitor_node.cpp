@@ -139,7 +139,13 @@ void MonitorNode::Drain() {
     stats_["D_d yy"].Add(m.d_d[4]);
     stats_["M_d xx"].Add(m.m_d[0]);
   });
-  if (any) last_arrival_ns_ = service::SteadyNowNs();
+  if (any) {
+    last_arrival_ns_ = service::SteadyNowNs();
+    // Files grow as samples arrive (a script can watch them; nothing waits in a buffer).
+    for (auto* out : {&posture_csv_, &coactivation_csv_, &stiffness_csv_, &impedance_csv_,
+                      &admittance_csv_, &reasons_csv_})
+      out->flush();
+  }
 }
 
 // Transport events: every one written to events.csv and counted by kind; the ones that mean
@@ -159,12 +165,24 @@ void MonitorNode::DrainEvents() {
   }
 }
 
+void MonitorNode::MaybeWriteReady() {
+  if (ready_written_ || options_.ready_file.empty()) return;
+  if (posture_->status().matched_writers < 1 || coactivation_->status().matched_writers < 1 ||
+      stiffness_->status().matched_writers < 1 || impedance_->status().matched_writers < 1 ||
+      admittance_->status().matched_writers < 1)
+    return;
+  core::WriteFileAtomically(options_.ready_file, "ready\n");
+  ready_written_ = true;
+  spdlog::info("monitor: every topic has a matched writer (wrote {})", options_.ready_file);
+}
+
 int MonitorNode::Run(service::ShutdownFlag shutdown) {
   const int64_t start = service::SteadyNowNs();
   while (!shutdown.requested()) {
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
     Drain();
     DrainEvents();
+    MaybeWriteReady();
     const int64_t now = service::SteadyNowNs();
     if (options_.duration_s > 0 && now - start > static_cast<int64_t>(options_.duration_s * 1e9))
       break;
