@@ -34,7 +34,9 @@ bool ParseDouble(const std::string& text, double* value) {
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (end != text.c_str() + text.size()) return false;
-  if (errno == ERANGE && std::isfinite(v) && v != 0.0) return false;
+  // ERANGE: overflow (+-HUGE_VAL) is out of range; underflow gives a subnormal or zero, which is
+  // the exact value a writer's "%.17g" of a subnormal meant (the monitor writes such values).
+  if (errno == ERANGE && !std::isfinite(v)) return false;
   *value = v;
   return true;
 }

@@ -49,6 +49,17 @@ TEST(Csv, NonFiniteIsParsedThenRejectedOnRequest) {
   EXPECT_THROW(table.RequireFinite(0, 1), InputError);
 }
 
+// A subnormal written with %.17g (e.g. by tonus-monitor) reads back as the same double; a value
+// beyond the double range is refused.
+TEST(Csv, SubnormalsRoundTripOverflowIsRefused) {
+  const double tiny = -2.074820977484381e-308;  // below DBL_MIN: strtod reports ERANGE
+  const std::string text = "t,x\n0," + FormatDouble(tiny) + "\n1,4.9406564584124654e-324\n";
+  const CsvTable table = ReadCsv(WriteTemp("sub.csv", text));
+  EXPECT_EQ(table.rows[0][1], tiny);
+  EXPECT_EQ(table.rows[1][1], std::nextafter(0.0, 1.0));
+  EXPECT_THROW(ReadCsv(WriteTemp("over.csv", "t,x\n0,1e400\n")), InputError);
+}
+
 TEST(Csv, AtomicWriteReplacesWholeFile) {
   const std::string path = ::testing::TempDir() + "atomic.txt";
   WriteFileAtomically(path, "first");
