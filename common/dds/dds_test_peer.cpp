@@ -46,8 +46,8 @@ int RunPub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double 
       std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(period_ms));
   }
   const bool acked = pub->WaitForAcknowledgments(std::chrono::seconds(static_cast<int>(timeout_s)));
-  std::printf("pub: published %d, all acknowledged: %s, matched %d\n", count,
-              acked ? "yes" : "no", pub->matched());
+  std::printf("pub: published %d, all acknowledged: %s, matched %d\n", count, acked ? "yes" : "no",
+              pub->matched());
   std::fflush(stdout);
   if (then == "hang") {
     std::this_thread::sleep_for(std::chrono::duration<double>(timeout_s));
@@ -167,7 +167,8 @@ int main(int argc, char** argv) {
   app.add_option("--profile", eo.profile, "endpoint QoS profile (default tonus_estimate)");
   app.add_option("--queue", eo.queue_capacity, "subscriber queue capacity, samples");
   app.add_flag("--backpressure", backpressure, "subscriber queue never drops (lossless replay)");
-  app.add_flag("--late", late, "subscriber joins a running stream: from its first sample on, no hole");
+  app.add_flag("--late", late,
+               "subscriber joins a running stream: from its first sample on, no hole");
   app.add_option("--consume-us", consume_us, "subscriber: us spent per sample");
   app.add_option("--flow-bytes", config.flow_max_bytes_per_period,
                  "writer: byte budget per 10 ms (a flow controller: asynchronous publishing)");

@@ -50,8 +50,8 @@ DomainLease DomainLease::Acquire(int count, int first, int last) {
       const std::string path = dir + "/" + std::to_string(base + i) + ".lock";
       const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
       if (fd < 0)
-        throw std::runtime_error("DomainLease: cannot open '" + path + "': " +
-                                 std::strerror(errno));
+        throw std::runtime_error("DomainLease: cannot open '" + path +
+                                 "': " + std::strerror(errno));
       if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
         ::close(fd);
         ok = false;
@@ -66,8 +66,8 @@ DomainLease DomainLease::Acquire(int count, int first, int last) {
   }
   lease.Release();
   throw std::runtime_error("DomainLease: no " + std::to_string(count) +
-                           " consecutive free DDS domain ids in [" + std::to_string(first) +
-                           ", " + std::to_string(last) + "] (locks in " + dir + ")");
+                           " consecutive free DDS domain ids in [" + std::to_string(first) + ", " +
+                           std::to_string(last) + "] (locks in " + dir + ")");
 }
 
 DomainLease::DomainLease(DomainLease&& other) noexcept

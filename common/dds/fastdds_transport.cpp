@@ -315,8 +315,7 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
     const double lease = config.lease_duration_s;
     discovery.leaseDuration = eprosima::fastrtps::Duration_t(lease);
     // Announce at least three times per lease (the profile's 1 s stays when shorter).
-    if (discovery.leaseDuration_announcementperiod.to_ns() * 3 >
-        static_cast<int64_t>(lease * 1e9))
+    if (discovery.leaseDuration_announcementperiod.to_ns() * 3 > static_cast<int64_t>(lease * 1e9))
       discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(lease / 3.0);
   }
   if (config.transport != TransportKind::kProfile) {
@@ -356,14 +355,14 @@ FastDdsTransport::~FastDdsTransport() = default;
 
 const DdsConfig& FastDdsTransport::config() const { return impl_->config; }
 
-#define TONUS_DDS_DEFINE_FAST_FACTORY(T)                                          \
-  std::unique_ptr<Publisher<msg::T>> FastDdsTransport::DoCreatePublisher(         \
-      const msg::T*, const EndpointOptions& o) {                                  \
-    return std::make_unique<FastPublisher<msg::T>>(impl_, o);                     \
-  }                                                                               \
-  std::unique_ptr<Subscriber<msg::T>> FastDdsTransport::DoCreateSubscriber(       \
-      const msg::T*, const EndpointOptions& o) {                                  \
-    return std::make_unique<FastSubscriber<msg::T>>(impl_, o);                    \
+#define TONUS_DDS_DEFINE_FAST_FACTORY(T)                                    \
+  std::unique_ptr<Publisher<msg::T>> FastDdsTransport::DoCreatePublisher(   \
+      const msg::T*, const EndpointOptions& o) {                            \
+    return std::make_unique<FastPublisher<msg::T>>(impl_, o);               \
+  }                                                                         \
+  std::unique_ptr<Subscriber<msg::T>> FastDdsTransport::DoCreateSubscriber( \
+      const msg::T*, const EndpointOptions& o) {                            \
+    return std::make_unique<FastSubscriber<msg::T>>(impl_, o);              \
   }
 TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DEFINE_FAST_FACTORY)
 

@@ -127,14 +127,14 @@ void InMemoryTransport::InjectStatus(std::string_view topic, StatusKind kind) {
   PostEvent(kind, topic, 1, n);
 }
 
-#define TONUS_DDS_DEFINE_MEM_FACTORY(T)                                          \
-  std::unique_ptr<Publisher<msg::T>> InMemoryTransport::DoCreatePublisher(       \
-      const msg::T*, const EndpointOptions& o) {                                 \
-    return std::make_unique<MemPublisher<msg::T>>(registry_, o);                 \
-  }                                                                              \
-  std::unique_ptr<Subscriber<msg::T>> InMemoryTransport::DoCreateSubscriber(     \
-      const msg::T*, const EndpointOptions& o) {                                 \
-    return std::make_unique<MemSubscriber<msg::T>>(registry_, o);                \
+#define TONUS_DDS_DEFINE_MEM_FACTORY(T)                                      \
+  std::unique_ptr<Publisher<msg::T>> InMemoryTransport::DoCreatePublisher(   \
+      const msg::T*, const EndpointOptions& o) {                             \
+    return std::make_unique<MemPublisher<msg::T>>(registry_, o);             \
+  }                                                                          \
+  std::unique_ptr<Subscriber<msg::T>> InMemoryTransport::DoCreateSubscriber( \
+      const msg::T*, const EndpointOptions& o) {                             \
+    return std::make_unique<MemSubscriber<msg::T>>(registry_, o);            \
   }
 TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DEFINE_MEM_FACTORY)
 

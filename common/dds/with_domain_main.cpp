@@ -64,8 +64,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const char* parent_tmp = std::getenv("TMPDIR");
-  std::string pattern = std::string(parent_tmp && *parent_tmp ? parent_tmp : "/tmp") +
-                        "/tonus_test_XXXXXX";
+  std::string pattern =
+      std::string(parent_tmp && *parent_tmp ? parent_tmp : "/tmp") + "/tonus_test_XXXXXX";
   if (::mkdtemp(pattern.data()) == nullptr) {
     std::fprintf(stderr, "dds_with_domain: mkdtemp(%s): %s\n", pattern.c_str(),
                  std::strerror(errno));

@@ -38,9 +38,9 @@ TEST(CycloneSubscriber, DecodesStiffnessAndAdmittanceIdentically) {
   for (const auto& row : fast_k.rows) {
     const auto it = cyc_by_stamp.find(static_cast<long long>(row[0]));
     ASSERT_NE(it, cyc_by_stamp.end()) << "stamp " << static_cast<long long>(row[0]);
-    for (const std::string col : {"source_stamp_ns", "kxx", "kxy", "kxz", "kyx", "kyy", "kyz",
-                                  "kzx", "kzy", "kzz", "c", "p", "manipulability", "method",
-                                  "valid", "degraded"})
+    for (const std::string col :
+         {"source_stamp_ns", "kxx", "kxy", "kxz", "kyx", "kyy", "kyz", "kzx", "kzy", "kzz", "c",
+          "p", "manipulability", "method", "valid", "degraded"})
       ASSERT_EQ(row[fast_k.Require(col)], it->second[cyc_k.Require(col)]) << col;
     ++compared;
   }

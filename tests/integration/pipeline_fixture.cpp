@@ -32,9 +32,12 @@ int g_next_domain_offset = 0;  // each run of a test process gets its own leased
 }  // namespace
 
 std::vector<std::string> CommonArgs(const PipelineOptions& options) {
-  std::vector<std::string> args = {"--domain", std::to_string(options.domain),
-                                   "--participant-profile", options.participant_profile,
-                                   "--log-level", "info"};
+  std::vector<std::string> args = {"--domain",
+                                   std::to_string(options.domain),
+                                   "--participant-profile",
+                                   options.participant_profile,
+                                   "--log-level",
+                                   "info"};
   if (options.lossless) args.push_back("--lossless");
   return args;
 }
@@ -44,9 +47,11 @@ std::vector<std::string> PipelineRun::ServiceArgs(const std::string& name) const
   std::vector<std::string> argv = {launch::Bin("tonus-" + name)};
   for (const auto& a : CommonArgs(options_)) argv.push_back(a);
   // calibration.yaml is the calibration itself; the service's own settings have another name.
-  const std::string config = deploy + (name == "calibration" ? "calibration_service" : name) + ".yaml";
+  const std::string config =
+      deploy + (name == "calibration" ? "calibration_service" : name) + ".yaml";
   if (std::ifstream(config).good()) argv.insert(argv.end(), {"--config", config});
-  if (name == "calibration") argv.insert(argv.end(), {"--calibration", deploy + "calibration.yaml"});
+  if (name == "calibration")
+    argv.insert(argv.end(), {"--calibration", deploy + "calibration.yaml"});
   if (name == "damping") argv.insert(argv.end(), {"--table", deploy + "damping_table.yaml"});
   return argv;
 }
@@ -54,8 +59,8 @@ std::vector<std::string> PipelineRun::ServiceArgs(const std::string& name) const
 void PipelineRun::StartService(const std::string& name) {
   for (auto& [n, p] : services_)
     if (n == name && p->Running()) throw std::runtime_error(name + " already running");
-  services_.emplace_back(name, std::make_unique<launch::ChildProcess>(
-                                   ServiceArgs(name), dir_ + "/" + name + ".log"));
+  services_.emplace_back(
+      name, std::make_unique<launch::ChildProcess>(ServiceArgs(name), dir_ + "/" + name + ".log"));
 }
 
 void PipelineRun::WaitForFile(const std::string& path, const std::string& who) {
@@ -119,10 +124,19 @@ int PipelineRun::Replay(const std::vector<std::string>& extra_args) {
 
 void PipelineRun::StartReplay(const std::vector<std::string>& extra_args) {
   const std::string& r = options_.recording;
-  std::vector<std::string> argv = {launch::Bin("tonus-replay"), "--myo-upper", r + "/upper_arm",
-                                   "--myo-forearm", r + "/forearm", "--robot",
-                                   r + "/robot_state.csv", "--summary", ReplaySummary(),
-                                   "--wait-subscribers", "1", "--wait-timeout", "90"};
+  std::vector<std::string> argv = {launch::Bin("tonus-replay"),
+                                   "--myo-upper",
+                                   r + "/upper_arm",
+                                   "--myo-forearm",
+                                   r + "/forearm",
+                                   "--robot",
+                                   r + "/robot_state.csv",
+                                   "--summary",
+                                   ReplaySummary(),
+                                   "--wait-subscribers",
+                                   "1",
+                                   "--wait-timeout",
+                                   "90"};
   for (const auto& a : CommonArgs(options_)) argv.push_back(a);
   if (options_.replay_speed > 0)
     argv.insert(argv.end(), {"--speed", std::to_string(options_.replay_speed)});
@@ -158,7 +172,8 @@ int PipelineRun::StopSubscribers() {
     }
     exit_codes_["monitor"] = monitor_->Stop(std::chrono::seconds(10));
   }
-  if (cyclone_ && cyclone_->Running()) exit_codes_["cyclone"] = cyclone_->Stop(std::chrono::seconds(10));
+  if (cyclone_ && cyclone_->Running())
+    exit_codes_["cyclone"] = cyclone_->Stop(std::chrono::seconds(10));
   return exit_codes_.count("monitor") ? exit_codes_["monitor"] : -1;
 }
 

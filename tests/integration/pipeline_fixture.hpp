@@ -18,8 +18,8 @@
 namespace tonus::testing {
 
 struct PipelineOptions {
-  int domain = -1;  // -1 = a domain leased for this run (dds::TestDomain)
-  bool lossless = true;                  // every endpoint reliable keep-all, replay at max speed
+  int domain = -1;       // -1 = a domain leased for this run (dds::TestDomain)
+  bool lossless = true;  // every endpoint reliable keep-all, replay at max speed
   std::string participant_profile = "tonus_participant_shm";
   std::vector<std::string> services = {"calibration", "posture", "coactivation",
                                        "stiffness",   "damping", "retuner"};
@@ -54,7 +54,9 @@ class PipelineRun {
 
   int domain() const { return options_.domain; }
   const std::string& dir() const { return dir_; }
-  std::string MonitorCsv(const std::string& topic) const { return dir_ + "/monitor/" + topic + ".csv"; }
+  std::string MonitorCsv(const std::string& topic) const {
+    return dir_ + "/monitor/" + topic + ".csv";
+  }
   std::string ReplaySummary() const { return dir_ + "/replay_summary.yaml"; }
   std::string Logs() const;  // every process' log, for failure messages
   const PipelineOptions& options() const { return options_; }

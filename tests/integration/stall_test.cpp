@@ -37,9 +37,11 @@ TEST(StalledSubscriber, SigstopOf6And25SecondsLosesNothing) {
     const std::size_t before = Rows(coactivation);
     ASSERT_TRUE(launch::WaitUntil([&] { return Rows(coactivation) > before + 500; },
                                   std::chrono::seconds(120)))
-        << "monitor not receiving before the " << stall_s << " s stall\n" << run.Logs();
+        << "monitor not receiving before the " << stall_s << " s stall\n"
+        << run.Logs();
     ASSERT_TRUE(run.ReplayProcess()->Running())
-        << "the replay ended before the " << stall_s << " s stall: lengthen it\n" << run.Logs();
+        << "the replay ended before the " << stall_s << " s stall: lengthen it\n"
+        << run.Logs();
     ASSERT_TRUE(run.Monitor()->Signal(SIGSTOP));
     std::this_thread::sleep_for(std::chrono::seconds(stall_s));  // the stall itself
     ASSERT_TRUE(run.Monitor()->Signal(SIGCONT));

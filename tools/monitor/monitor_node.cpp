@@ -97,8 +97,8 @@ void MonitorNode::Drain() {
     stamps(stiffness_csv_, m);
     WriteArray(stiffness_csv_, m.k);
     stiffness_csv_ << ',' << FormatDouble(m.c) << ',' << FormatDouble(m.p) << ','
-                   << FormatDouble(m.manipulability) << ',' << int(m.method) << ','
-                   << int(m.valid) << ',' << int(m.degraded) << '\n';
+                   << FormatDouble(m.manipulability) << ',' << int(m.method) << ',' << int(m.valid)
+                   << ',' << int(m.degraded) << '\n';
     if (m.valid) {
       ++counts_.stiffness_valid;
       stats_["kxx"].Add(m.k[0]);
@@ -198,8 +198,9 @@ int MonitorNode::Run(service::ShutdownFlag shutdown) {
                     &admittance_csv_, &reasons_csv_, &events_csv_})
     out->flush();
   std::ofstream summary(options_.output_dir + "/summary.yaml");
-  summary << "counts:\n  posture: " << counts_.posture << "\n  coactivation: " << counts_.coactivation
-          << "\n  stiffness: " << counts_.stiffness << "\n  stiffness_valid: " << counts_.stiffness_valid
+  summary << "counts:\n  posture: " << counts_.posture
+          << "\n  coactivation: " << counts_.coactivation << "\n  stiffness: " << counts_.stiffness
+          << "\n  stiffness_valid: " << counts_.stiffness_valid
           << "\n  impedance: " << counts_.impedance << "\n  admittance: " << counts_.admittance
           << "\n  admittance_fallback: " << counts_.admittance_fallback << "\n";
   summary << "events:\n";
@@ -215,10 +216,10 @@ int MonitorNode::Run(service::ShutdownFlag shutdown) {
   }
   if ((options_.until_stiffness && counts_.stiffness < options_.until_stiffness) ||
       (options_.until_admittance && counts_.admittance < options_.until_admittance)) {
-    spdlog::error("monitor: stopped before the requested count (stiffness {} of {}, admittance "
-                  "{} of {})",
-                  counts_.stiffness, options_.until_stiffness, counts_.admittance,
-                  options_.until_admittance);
+    spdlog::error(
+        "monitor: stopped before the requested count (stiffness {} of {}, admittance "
+        "{} of {})",
+        counts_.stiffness, options_.until_stiffness, counts_.admittance, options_.until_admittance);
     return 1;
   }
   return 0;

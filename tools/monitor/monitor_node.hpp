@@ -15,13 +15,13 @@
 namespace tonus::monitor {
 
 struct MonitorOptions {
-  std::string output_dir;      // CSV files go here (must exist or be creatable)
-  double duration_s = 0.0;     // [s] stop after this long (0: no limit)
-  double idle_timeout_s = 0.0;  // [s] stop when nothing arrived for this long after the first
+  std::string output_dir;         // CSV files go here (must exist or be creatable)
+  double duration_s = 0.0;        // [s] stop after this long (0: no limit)
+  double idle_timeout_s = 0.0;    // [s] stop when nothing arrived for this long after the first
   uint64_t until_stiffness = 0;   // stop after this many arm/stiffness messages (0: no limit)
   uint64_t until_admittance = 0;  // stop after this many controller/admittance messages
-  std::string ready_file;  // written (atomically) once every topic has a matched writer: the
-                           // event a test or script waits for before it starts a replay
+  std::string ready_file;         // written (atomically) once every topic has a matched writer: the
+                                  // event a test or script waits for before it starts a replay
 };
 
 struct TopicCounts {
