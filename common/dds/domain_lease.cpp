@@ -48,7 +48,10 @@ DomainLease DomainLease::Acquire(int count, int first, int last) {
     bool ok = true;
     for (int i = 0; i < count && ok; ++i) {
       const std::string path = dir + "/" + std::to_string(base + i) + ".lock";
-      const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+      // Not O_CLOEXEC: processes started by the holder inherit the lock, so the id stays taken
+      // until the last of them exits (a killed test's orphaned services keep it reserved
+      // instead of talking to the next run that would lease it).
+      const int fd = ::open(path.c_str(), O_RDWR | O_CREAT, 0666);
       if (fd < 0)
         throw std::runtime_error("DomainLease: cannot open '" + path +
                                  "': " + std::strerror(errno));

@@ -2,6 +2,7 @@
 // never talk to each other: a domain id is "taken" while a process holds an flock(2) on its lock
 // file `<lock dir>/<id>.lock` (lock dir: $TONUS_DOMAIN_LOCK_DIR, default /tmp/tonus-dds-domains).
 // The kernel releases the lock when the holder exits, also on a crash, so nothing goes stale.
+// Child processes inherit the lock: the id stays taken until the last process using it exits.
 //
 // Tests run under ctest get their block from the wrapper `dds_with_domain` (it exports
 // TONUS_TEST_DOMAIN_BASE and TONUS_TEST_DOMAIN_COUNT and holds the locks for the child's life);

@@ -165,7 +165,9 @@ int PipelineRun::StopSubscribers() {
     while (quiet_polls < 6 && std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
       std::size_t now = 0;
-      for (const char* t : {"posture", "coactivation", "stiffness", "impedance", "admittance"})
+      // Replay-driven topics only: the retuner's admittance commands are on its own clock and
+      // never stop while it runs.
+      for (const char* t : {"posture", "coactivation", "stiffness", "impedance"})
         now += Lines(MonitorCsv(t));
       quiet_polls = now == last ? quiet_polls + 1 : 0;
       last = now;
