@@ -9,8 +9,12 @@
 #include <csignal>
 #include <cstdio>
 
+#include <cstdlib>
+
 #include "core/layout.hpp"
 #include "core/version.hpp"
+#include "dds/config.hpp"
+#include "dds/domain_lease.hpp"
 #include "dds/ping.hpp"
 #include "dds/transport.hpp"
 
@@ -29,7 +33,7 @@ std::string SelfPath(const char* argv0) {
 int main(int argc, char** argv) {
   CLI::App app{"tonus-dds-ping: one-hop DDS round-trip latency (p50/p99, microseconds)"};
   tonus::dds::PingOptions o;
-  o.dds.domain_id = 47;
+  o.dds.domain_id = 0;  // see --domain below
   o.dds.profiles_xml = tonus::core::Shipped().profiles_xml;
   app.set_version_flag("--version", tonus::core::VersionLine("tonus-dds-ping"),
                        "print the version and the git revision built from, and exit");
@@ -37,7 +41,8 @@ int main(int argc, char** argv) {
   std::string role = "both", transport = "profile";
   app.add_option("--role", role, "both (spawn a pong child), ping or pong")
       ->check(CLI::IsMember({"both", "ping", "pong"}));
-  app.add_option("--domain", o.dds.domain_id, "DDS domain id");
+  app.add_option("--domain", o.dds.domain_id,
+                 "DDS domain id (default: TONUS_DOMAIN_ID, else a free id leased on this host)");
   app.add_option("--profiles", o.dds.profiles_xml, "QoS profiles XML");
   app.add_option("--participant-profile", o.dds.participant_profile,
                  "participant profile (transport): tonus_participant_shm, "
@@ -48,7 +53,17 @@ int main(int argc, char** argv) {
   app.add_option("--warmup", o.warmup, "discarded round trips first");
   app.add_option("--period-ms", o.period_ms, "ms between pings (0 = back to back)");
   CLI11_PARSE(app, argc, argv);
+  tonus::dds::DomainLease lease;  // held while measuring: no other run shares the domain
   try {
+    if (app.count("--domain") == 0) {
+      const char* env = std::getenv("TONUS_DOMAIN_ID");
+      if (env != nullptr && *env != '\0') {
+        tonus::dds::ApplyEnvironment(&o.dds);
+      } else {
+        lease = tonus::dds::DomainLease::Acquire(1);
+        o.dds.domain_id = lease.base();
+      }
+    }
     o.dds.transport = tonus::dds::ParseTransportKind(transport);
     if (role == "pong") {
       std::signal(SIGTERM, OnSignal);
