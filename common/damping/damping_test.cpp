@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "damping/builder.hpp"
 #include "damping/table.hpp"
@@ -297,6 +299,63 @@ TEST(DefaultTable, IdentifiedFromSyntheticTruthAndLabelled) {
   const DampingTable back = ReadDampingTable(path);
   EXPECT_EQ(back.metadata.at("source"), "synthetic, literature-typical, not measured");
   EXPECT_EQ(back.entries.size(), 36u);
+}
+
+}  // namespace
+}  // namespace tonus::damping
+
+namespace tonus::damping {
+namespace {
+
+// A live service must never render negative damping or inertia (issue 13): the check is the
+// symmetric part's smallest eigenvalue, compared here against an independent quadratic form.
+TEST(DampingPhysics, NegativeDampingOrInertiaIsRefusedEverywhere) {
+  Eigen::Matrix3d indefinite;  // positive diagonal, but x = (1, -1, 0)/sqrt2 gives x^T D x < 0
+  indefinite << 10.0, 12.0, 0.0, 12.0, 10.0, 0.0, 0.0, 0.0, 5.0;
+  const Eigen::Vector3d x = Eigen::Vector3d(1.0, -1.0, 0.0).normalized();
+  ASSERT_LT(x.dot(indefinite * x), 0.0);
+  EXPECT_NE(NotPositiveDefinite(indefinite, "N s/m"), "");
+  EXPECT_EQ(NotPositiveDefinite(SomeD(1.0, 1.0), "N s/m"), "");
+
+  DampingTable negative_d = SmallTable();
+  negative_d.entries[4].d(1, 1) = -62930.0;
+  std::string why;
+  EXPECT_FALSE(ValidateTable(negative_d, &why));
+  EXPECT_NE(why.find("entries[4].D_H"), std::string::npos) << why;
+  EXPECT_NE(why.find("-62930"), std::string::npos) << why;
+  EXPECT_THROW(WriteDampingTable(TempPath("neg.yaml"), negative_d), std::runtime_error);
+  EXPECT_THROW(DampingLookup(negative_d, LookupOptions{}), std::invalid_argument);
+  DampingTable negative_m = SmallTable();
+  negative_m.m(0, 0) = -29.0;
+  EXPECT_FALSE(ValidateTable(negative_m, &why));
+  EXPECT_NE(why.find("M_H"), std::string::npos) << why;
+
+  // From a file: file:line:field and the value.
+  const std::string good = TempPath("good.yaml");
+  WriteDampingTable(good, SmallTable());
+  std::ifstream in(good);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::size_t first_d = yaml.find("D_H: [");
+  ASSERT_NE(first_d, std::string::npos);
+  yaml.replace(first_d + 6, yaml.find(',', first_d) - first_d - 6, "-62930");
+  const std::size_t line = 1 + std::count(yaml.begin(), yaml.begin() + first_d, '\n');
+  const std::string bad = TempPath("negative_d.yaml");
+  std::ofstream(bad) << yaml;
+  try {
+    ReadDampingTable(bad);
+    FAIL() << "negative damping loaded";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(bad + ":" + std::to_string(line) + ": field 'entries[0].D_H'"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("-62930"), std::string::npos) << what;
+  }
+  // The shipped table passes.
+  EXPECT_NO_THROW(
+      ReadDampingTable(std::string(TONUS_SOURCE_DIR) + "/deploy/config/damping_table.yaml"));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -73,13 +74,27 @@ const char* LookupStatusText(LookupStatus status) {
   return "?";
 }
 
+std::string NotPositiveDefinite(const Eigen::Matrix3d& a, const char* unit) {
+  if (!a.allFinite()) return "is not finite";
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (a + a.transpose()));
+  const double smallest = eig.eigenvalues()[0];
+  if (smallest > 0.0) return "";
+  const Eigen::Vector3d dir = eig.eigenvectors().col(0);
+  std::ostringstream msg;
+  msg << "is not positive definite: its symmetric part has eigenvalue "
+      << core::FormatDouble(smallest) << " " << unit << " <= 0 along (" << dir.x() << ", "
+      << dir.y() << ", " << dir.z() << ") (diagonal " << a(0, 0) << ", " << a(1, 1) << ", "
+      << a(2, 2) << "): negative or zero inertia/damping is not a physical arm";
+  return msg.str();
+}
+
 bool ValidateTable(const DampingTable& t, std::string* why) {
   std::ostringstream msg;
   const auto source = t.metadata.find("source");
   if (source == t.metadata.end() || source->second.empty()) {
     msg << "metadata.source is missing: the table must say where its numbers come from";
-  } else if (!t.m.allFinite()) {
-    msg << "M_H is not finite";
+  } else if (const std::string m_problem = NotPositiveDefinite(t.m, "kg"); !m_problem.empty()) {
+    msg << "M_H " << m_problem;
   } else {
     int count[kNumLevels] = {0, 0, 0};
     for (std::size_t e = 0; e < t.entries.size() && msg.tellp() == 0; ++e) {
@@ -89,6 +104,9 @@ bool ValidateTable(const DampingTable& t, std::string* why) {
       } else if (!a.hand_position_m.allFinite() || !a.q_rad.allFinite() || !a.d.allFinite() ||
                  !a.d_spread.allFinite()) {
         msg << "entries[" << e << "] has non-finite numbers";
+      } else if (const std::string d_problem = NotPositiveDefinite(a.d, "N s/m");
+                 !d_problem.empty()) {
+        msg << "entries[" << e << "].D_H " << d_problem;
       } else if (a.n_trials < 1) {
         msg << "entries[" << e << "].n_trials = " << a.n_trials << " must be >= 1";
       } else {
@@ -177,6 +195,13 @@ DampingTable ReadDampingTable(const std::string& path) {
       }
     }
     t.m = ReadFlat<3, 3>(root, path, "M_H");
+    // Physical checks here too, so the message names the file line (validation below repeats
+    // them for in-memory tables).
+    const auto at_line = [&](const YAML::Node& node) {
+      return path + ":" + std::to_string(node.Mark().line + 1);
+    };
+    if (const std::string problem = NotPositiveDefinite(t.m, "kg"); !problem.empty())
+      throw std::runtime_error(at_line(root["M_H"]) + ": field 'M_H': " + problem);
     const YAML::Node entries = root["entries"];
     if (!entries || !entries.IsSequence())
       throw std::runtime_error(path + ": key 'entries': expected a list");
@@ -192,6 +217,9 @@ DampingTable ReadDampingTable(const std::string& path) {
       if (!n["level"]) throw std::runtime_error(where + ": key 'level' missing");
       e.level = n["level"].as<int>();
       e.d = ReadFlat<3, 3>(n, where, "D_H");
+      if (const std::string problem = NotPositiveDefinite(e.d, "N s/m"); !problem.empty())
+        throw std::runtime_error(at_line(n["D_H"]) + ": field 'entries[" + std::to_string(i) +
+                                 "].D_H': " + problem);
       e.n_trials = n["n_trials"] ? n["n_trials"].as<int>() : 1;
       if (n["D_spread"]) e.d_spread = ReadFlat<3, 3>(n, where, "D_spread");
       t.entries.push_back(e);

@@ -42,8 +42,15 @@ struct DampingTable {
   std::vector<DampingEntry> entries;
 };
 
-// Structural check: finite numbers, levels in 0..2, metadata.source present, every level has at
-// least one entry, no two entries at the same configuration and level. Returns false + why.
+// Physical check of an inertia or damping matrix [kg or N s/m]: a passive, dissipative arm has
+// a positive definite symmetric part (x^T A x > 0 for every direction x). Returns "" when it
+// holds, else the problem with the smallest eigenvalue of (A + A^T)/2 and its direction.
+std::string NotPositiveDefinite(const Eigen::Matrix3d& a, const char* unit);
+
+// Structural and physical check: finite numbers, M_H and every D_H positive definite
+// (NotPositiveDefinite: a live service must never render negative inertia or damping), levels in
+// 0..2, metadata.source present, every level has at least one entry, no two entries at the same
+// configuration and level. Returns false + why.
 bool ValidateTable(const DampingTable& table, std::string* why);
 
 std::string DampingTableYaml(const DampingTable& table);

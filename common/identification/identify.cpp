@@ -42,6 +42,24 @@ bool IdentifyOptions::IsValid(std::string* why) const {
   return false;
 }
 
+std::vector<std::string> NonPhysicalEntries(const Eigen::Matrix3d& inertia,
+                                            const Eigen::Matrix3d& damping,
+                                            const Eigen::Matrix3d& stiffness) {
+  std::vector<std::string> problems;
+  const struct {
+    const char* name;
+    const Eigen::Matrix3d& m;
+    const char* unit;
+  } parts[] = {{"I", inertia, "kg"}, {"D", damping, "N s/m"}, {"K", stiffness, "N/m"}};
+  for (const auto& part : parts)
+    for (int a = 0; a < 3; ++a)
+      if (!(part.m(a, a) > 0.0))
+        problems.push_back(std::string(part.name) + "_" + kAxis[a] + kAxis[a] + " = " +
+                           core::FormatDouble(part.m(a, a)) + " " + part.unit +
+                           " is not positive (must be > 0)");
+  return problems;
+}
+
 double MinimumDuration(const IdentifyOptions& o) {
   return o.welch.segment_length_s * (1.0 + (o.min_segments - 1) * (1.0 - o.welch.overlap));
 }
@@ -49,6 +67,17 @@ double MinimumDuration(const IdentifyOptions& o) {
 IdentifyResult FitImpedance(const FrequencyResponse& frf, const IdentifyOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  if (frf.f_hz.empty()) throw std::invalid_argument("identify: empty frequency response");
+  // Fitting up to Nyquist fits the anti-aliasing, sampling and noise floor as "arm": measured
+  // K_xx = -3.6e7 N/m, I_xx = -29 kg for --band-high 1000 on a 100 Hz recording. Refused.
+  const double nyquist_hz = frf.sample_rate_hz > 0.0 ? 0.5 * frf.sample_rate_hz : frf.f_hz.back();
+  if (options.band_high_hz > nyquist_hz * (1.0 + 1e-12)) {
+    std::ostringstream msg;
+    msg << "identify.band_high_hz = " << options.band_high_hz
+        << " Hz is above the recording's Nyquist frequency " << nyquist_hz << " Hz (sample rate "
+        << frf.sample_rate_hz << " Hz): the band must be <= Nyquist (the thesis fits 0-10 Hz)";
+    throw std::invalid_argument(msg.str());
+  }
   std::vector<std::size_t> bins;
   for (std::size_t b = 0; b < frf.f_hz.size(); ++b)
     // frf.f_hz[b] is DFT bin b + 1 (DC is not stored).
@@ -72,11 +101,6 @@ IdentifyResult FitImpedance(const FrequencyResponse& frf, const IdentifyOptions&
   sum.sample_rate_hz = frf.sample_rate_hz;
   sum.segment_length_s = frf.sample_rate_hz > 0 ? frf.segment_samples / frf.sample_rate_hz : 0;
   sum.frequency_resolution_hz = frf.f_hz.empty() ? 0.0 : frf.f_hz[0];
-  if (options.band_high_hz > frf.f_hz.back())
-    sum.warnings.push_back("band_high_hz = " + core::FormatDouble(options.band_high_hz) +
-                           " Hz is above Nyquist; fitted up to " +
-                           core::FormatDouble(sum.band_high_hz) + " Hz");
-
   const auto n = static_cast<Eigen::Index>(bins.size());
   for (int i = 0; i < 3; ++i) {
     // Weights: multiple coherence of force axis i (same for every input j: it measures how
@@ -134,17 +158,9 @@ IdentifyResult FitImpedance(const FrequencyResponse& frf, const IdentifyOptions&
       q.vaf = total > 0.0 ? 1.0 - err / total : 0.0;
       q.residual_rms = std::sqrt(err / w_sum);
     }
-    const char axis[2] = {kAxis[i], 0};
-    if (res.stiffness(i, i) <= 0.0)
-      sum.warnings.push_back(std::string("K_") + axis + axis + " = " +
-                             core::FormatDouble(res.stiffness(i, i)) + " N/m is not positive");
-    if (res.damping(i, i) <= 0.0)
-      sum.warnings.push_back(std::string("D_") + axis + axis + " = " +
-                             core::FormatDouble(res.damping(i, i)) + " N s/m is not positive");
-    if (res.inertia(i, i) <= 0.0)
-      sum.warnings.push_back(std::string("I_") + axis + axis + " = " +
-                             core::FormatDouble(res.inertia(i, i)) + " kg is not positive");
   }
+  for (const std::string& problem : NonPhysicalEntries(res.inertia, res.damping, res.stiffness))
+    sum.warnings.push_back(problem);
   res.frf = frf;
   return res;
 }

@@ -62,13 +62,24 @@ struct IdentifyResult {
 };
 
 // Fits I, D, K to an existing frequency response (exposed for tests and other estimators).
-// Throws std::invalid_argument when the band has fewer than options.min_frequency_points bins.
+// Throws std::invalid_argument when the band has fewer than options.min_frequency_points bins
+// or band_high_hz is above the response's highest (Nyquist) bin.
 IdentifyResult FitImpedance(const FrequencyResponse& frf, const IdentifyOptions& options);
 
 // Validates the recording (throws core::InputError naming file/line/field, including "too short
-// for min_segments Welch segments"), estimates G(f) and fits it. Options are checked first
+// for min_segments Welch segments"), refuses a band above the recording's Nyquist frequency
+// (std::invalid_argument naming band_high_hz, Nyquist and the sample rate), estimates G(f) and
+// fits it. Options are checked first
 // (std::invalid_argument naming the field).
 IdentifyResult Identify(const PerturbationRecording& recording, const IdentifyOptions& options);
+
+// Physical plausibility of an identified arm: the diagonal of I_H [kg], D_H [N s/m] and K_H
+// [N/m] must be positive (a mass, a dissipation, a restoring spring along each base axis).
+// Returns one message per violated entry naming it, its value and the bound; empty when
+// plausible. A band reaching past the arm's dynamics (e.g. up to Nyquist) typically fails this.
+std::vector<std::string> NonPhysicalEntries(const Eigen::Matrix3d& inertia,
+                                            const Eigen::Matrix3d& damping,
+                                            const Eigen::Matrix3d& stiffness);
 
 // Minimum record duration [s] for these options: segment * (1 + (min_segments - 1)(1 - overlap)).
 double MinimumDuration(const IdentifyOptions& options);

@@ -121,6 +121,16 @@ IdentifyResult ReadImpedanceYaml(const std::string& path) {
   r.inertia = ReadNine(root, path, "I_H");
   r.damping = ReadNine(root, path, "D_H");
   r.stiffness = ReadNine(root, path, "K_H");
+  // A file with a negative mass, damping or stiffness on the diagonal (e.g. written with
+  // tonus identify --allow-nonphysical) must not reach a damping table.
+  const std::vector<std::string> problems = NonPhysicalEntries(r.inertia, r.damping, r.stiffness);
+  if (!problems.empty()) {
+    const std::string key = problems.front().substr(0, 1) + "_H";
+    throw std::runtime_error(path + ":" + std::to_string(root[key].Mark().line + 1) + ": field '" +
+                             key + "': " + problems.front() +
+                             " (not a physical arm: re-identify with a band inside the arm's "
+                             "dynamics)");
+  }
   try {
     if (const YAML::Node band = root["band"]) {
       r.summary.band_low_hz = band["low_hz"].as<double>(0.0);

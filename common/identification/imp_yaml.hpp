@@ -29,7 +29,8 @@ void WriteImpedanceYaml(const std::string& path, const IdentifyResult& result,
                         const IdentifyOptions& options, const std::string& source);
 
 // Reads back I_H, D_H, K_H, band and quality (the FRF is not stored). Throws std::runtime_error
-// naming the file and key on missing/ill-sized/non-finite entries.
+// naming the file and key on missing/ill-sized/non-finite entries, and file:line:field on a
+// non-positive diagonal of I_H, D_H or K_H (NonPhysicalEntries).
 IdentifyResult ReadImpedanceYaml(const std::string& path);
 
 }  // namespace tonus::identification

@@ -2,6 +2,7 @@
 //   IN:  t,q1..q7,p [,fx,fy,fz] [,coc]      (s, rad, index, N, COC index)
 //   OUT: t,kxx,kxy,kxz,kyx,kyy,kyz,kzx,kzy,kzz,c,valid   (N/m row-major, c = c(p), valid 0/1)
 
+#include <algorithm>
 #include <sstream>
 
 #include "calibration/calibration_file.hpp"
@@ -11,6 +12,19 @@
 
 namespace tonus::cli {
 namespace {
+
+// p = (1/W) sum (E_B + E_T) of MVC-normalised envelopes: both muscles at MVC give 2. An index
+// beyond 5 MVC per muscle is no physiological co-activation (a unit or normalisation error),
+// and envelopes are rectified, so p < 0 is impossible (spec §2.5).
+constexpr double kMaxPlausibleP = 10.0;
+// COC = Emin/Emax (Emin+Emax)/2 100 (eq. 4.6): the same bound per muscle gives 0..1000.
+constexpr double kMaxPlausibleCoc = 100.0 * kMaxPlausibleP / 2.0;
+
+const std::vector<std::string>& KnownColumns() {
+  static const std::vector<std::string> known = {"t",  "q1", "q2", "q3", "q4", "q5", "q6",
+                                                 "q7", "p",  "fx", "fy", "fz", "coc"};
+  return known;
+}
 
 struct EstimateArgs {
   std::string calibration;
@@ -40,12 +54,37 @@ int RunEstimate(const EstimateArgs& args) {
     throw core::InputError(in.file, in.header_line, fx ? (fy ? "fz" : "fy") : "fx",
                            "fx, fy, fz must be given together");
   const auto coc_col = in.Find("coc");
+  // A misspelt column ("COC", "P") would be ignored silently and change the numbers (the previous
+  // method falls back to COC = 50 p): refuse every column the contract does not name.
+  for (const std::string& name : in.header) {
+    const auto& known = KnownColumns();
+    if (std::find(known.begin(), known.end(), name) == known.end())
+      throw core::InputError(in.file, in.header_line, name,
+                             "unknown column (expected t,q1..q7,p [,fx,fy,fz] [,coc]; names are "
+                             "case-sensitive)");
+  }
 
   std::ostringstream out;
   out << "t,kxx,kxy,kxz,kyx,kyy,kyz,kzx,kzy,kzz,c,valid\n";
   for (std::size_t row = 0; row < in.rows.size(); ++row) {
     const auto& values = in.rows[row];
     for (std::size_t col = 0; col < values.size(); ++col) in.RequireFinite(row, col);
+    const std::size_t line = in.line_numbers[row];
+    if (row > 0 && values[t_col] < in.rows[row - 1][t_col])
+      throw core::InputError(in.file, line, "t",
+                             "t = " + core::FormatDouble(values[t_col]) +
+                                 " s goes backwards (previous row t = " +
+                                 core::FormatDouble(in.rows[row - 1][t_col]) + " s)");
+    if (!(values[p_col] >= 0.0 && values[p_col] <= kMaxPlausibleP))
+      throw core::InputError(in.file, line, "p",
+                             "p = " + core::FormatDouble(values[p_col]) + " is outside [0, " +
+                                 core::FormatDouble(kMaxPlausibleP) +
+                                 "] (p = 2 with both muscles at MVC)");
+    if (coc_col && !(values[*coc_col] >= 0.0 && values[*coc_col] <= kMaxPlausibleCoc))
+      throw core::InputError(in.file, line, "coc",
+                             "coc = " + core::FormatDouble(values[*coc_col]) + " is outside [0, " +
+                                 core::FormatDouble(kMaxPlausibleCoc) +
+                                 "] (COC = 100 with both muscles at MVC)");
     stiffness::StiffnessInput input;
     for (int j = 0; j < 7; ++j) input.q[j] = values[q_col[j]];
     input.p = values[p_col];
@@ -54,12 +93,12 @@ int RunEstimate(const EstimateArgs& args) {
     if (coc_col) coc = values[*coc_col];
     const stiffness::StiffnessEstimate& e = estimator.Estimate(input, coc);
     if (!e.valid)  // finite input is never rejected today; keep the contract if that changes
-      throw core::InputError(in.file, in.line_numbers[row], "-", e.reason);
+      throw core::InputError(in.file, line, "-", e.reason);
     out << core::FormatDouble(values[t_col]);
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) out << ',' << core::FormatDouble(e.k(i, j));
-    out << ',' << core::FormatDouble(e.c) << ',' << (stiffness::StiffnessEstimator::Trusted(e) ? 1 : 0)
-        << '\n';
+    out << ',' << core::FormatDouble(e.c) << ','
+        << (stiffness::StiffnessEstimator::Trusted(e) ? 1 : 0) << '\n';
   }
   core::WriteFileAtomically(args.output, out.str());
   return 0;
@@ -86,12 +125,13 @@ CommandRunner Setup(CLI::App* app) {
       ->check(CLI::ExistingFile);
   app->footer(
       "valid = 0 marks a near-singular posture (damped pseudo-inverse, bounded numbers).\n"
+      "Refused: unknown columns, t going backwards, p outside [0, 10], coc outside [0, 500].\n"
       "Bad input exits 1 naming file, line and field; OUT is written only when complete.");
   return [args] { return RunEstimate(*args); };
 }
 
-const bool kRegistered = RegisterCommand(
-    "estimate", "endpoint stiffness of a posture/co-activation trajectory", Setup);
+const bool kRegistered =
+    RegisterCommand("estimate", "endpoint stiffness of a posture/co-activation trajectory", Setup);
 
 }  // namespace
 }  // namespace tonus::cli

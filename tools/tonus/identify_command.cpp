@@ -21,6 +21,7 @@ struct IdentifyArgs {
   double band_high_hz = 10.0;
   double segment_s = 4.0;
   bool no_coherence_weighting = false;
+  bool allow_nonphysical = false;
 };
 
 void PrintMatrix(const char* name, const Eigen::Matrix3d& m, const char* unit) {
@@ -38,12 +39,22 @@ int RunIdentify(const IdentifyArgs& args) {
   if (!options.IsValid(&why)) throw std::invalid_argument(why);
   const auto recording = identification::ReadPerturbationCsv(args.perturbation, options.checks);
   const auto result = identification::Identify(recording, options);
+  const std::vector<std::string> problems =
+      identification::NonPhysicalEntries(result.inertia, result.damping, result.stiffness);
+  if (!problems.empty() && !args.allow_nonphysical) {
+    std::string all;
+    for (const auto& p : problems) all += (all.empty() ? "" : "; ") + p;
+    throw std::runtime_error(args.perturbation + ": identified arm is not physical (band " +
+                             std::to_string(result.summary.band_low_hz) + "-" +
+                             std::to_string(result.summary.band_high_hz) + " Hz): " + all +
+                             "; nothing written (--allow-nonphysical writes it anyway)");
+  }
   identification::WriteImpedanceYaml(args.output, result, options, args.perturbation);
   const auto& s = result.summary;
   std::cout << "identified " << args.perturbation << ": " << s.n_samples << " samples, "
-            << s.duration_s << " s at " << s.sample_rate_hz << " Hz, band " << s.band_low_hz
-            << "-" << s.band_high_hz << " Hz (" << s.n_frequency_points << " bins, "
-            << s.n_segments << " segments)\n";
+            << s.duration_s << " s at " << s.sample_rate_hz << " Hz, band " << s.band_low_hz << "-"
+            << s.band_high_hz << " Hz (" << s.n_frequency_points << " bins, " << s.n_segments
+            << " segments)\n";
   PrintMatrix("I_H", result.inertia, "kg");
   PrintMatrix("D_H", result.damping, "N s/m");
   PrintMatrix("K_H", result.stiffness, "N/m");
@@ -67,6 +78,10 @@ CommandRunner SetupIdentify(CLI::App* app) {
   app->add_option("--segment", args->segment_s, "Welch segment length [s]")->capture_default_str();
   app->add_flag("--no-coherence-weighting", args->no_coherence_weighting,
                 "weight all frequency bins equally");
+  app->add_flag("--allow-nonphysical", args->allow_nonphysical,
+                "write the result even when a diagonal entry of I_H, D_H or K_H is <= 0 (for "
+                "diagnosis; tonus damping-table refuses such a file)");
+  app->footer("--band-high must be <= the recording's Nyquist frequency.");
   return [args] { return RunIdentify(*args); };
 }
 
@@ -85,8 +100,10 @@ Eigen::Matrix3d ParseMatrix(const std::string& text, const char* option) {
   }
   if (values.size() == 3) return Eigen::Vector3d(values[0], values[1], values[2]).asDiagonal();
   if (values.size() != 9)
-    throw std::invalid_argument(std::string(option) + ": expected 3 (diagonal) or 9 (row-major) "
-                                "values, got " + std::to_string(values.size()));
+    throw std::invalid_argument(std::string(option) +
+                                ": expected 3 (diagonal) or 9 (row-major) "
+                                "values, got " +
+                                std::to_string(values.size()));
   Eigen::Matrix3d m;
   for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = values[static_cast<std::size_t>(i)];
   return m;
@@ -109,21 +126,34 @@ CommandRunner SetupPerturb(CLI::App* app) {
       ->capture_default_str();
   app->add_option("--stiffness", args->k, "arm stiffness K [N/m]: 3 diagonal or 9 row-major")
       ->capture_default_str();
-  app->add_option("--rate", args->options.sample_rate_hz, "sample rate [Hz]")->capture_default_str();
+  app->add_option("--rate", args->options.sample_rate_hz, "sample rate [Hz]")
+      ->capture_default_str();
   app->add_option("--duration", args->options.duration_s, "length [s]")->capture_default_str();
   app->add_option("--rms", args->options.rms_displacement_m, "RMS displacement per axis [m]")
       ->capture_default_str();
-  app->add_option("--force-noise", args->options.force_noise_rel,
-                  "force noise std / RMS force [-]")->capture_default_str();
+  app->add_option("--force-noise", args->options.force_noise_rel, "force noise std / RMS force [-]")
+      ->capture_default_str();
   app->add_option("--position-noise", args->options.position_noise_rel,
-                  "position noise std / RMS displacement [-]")->capture_default_str();
+                  "position noise std / RMS displacement [-]")
+      ->capture_default_str();
   app->add_option("--seed", args->options.seed, "random seed")->capture_default_str();
   return [args] {
     std::string why;
     if (!args->options.IsValid(&why)) throw std::invalid_argument(why);
-    identification::WriteSyntheticPerturbationCsv(
-        args->output, ParseMatrix(args->m, "--mass"), ParseMatrix(args->d, "--damping"),
-        ParseMatrix(args->k, "--stiffness"), args->options);
+    const Eigen::Matrix3d m = ParseMatrix(args->m, "--mass");
+    const Eigen::Matrix3d d = ParseMatrix(args->d, "--damping");
+    const Eigen::Matrix3d k = ParseMatrix(args->k, "--stiffness");
+    // The generator integrates M x'' + D x' + K x = F: a non-positive mass, damping or spring
+    // along an axis is no arm (and can diverge), so it is refused like an identified one.
+    const std::vector<std::string> problems = identification::NonPhysicalEntries(m, d, k);
+    if (!problems.empty()) {
+      const char option = problems.front()[0];
+      throw std::invalid_argument(std::string(option == 'I'   ? "--mass"
+                                              : option == 'D' ? "--damping"
+                                                              : "--stiffness") +
+                                  ": " + problems.front());
+    }
+    identification::WriteSyntheticPerturbationCsv(args->output, m, d, k, args->options);
     std::cout << "wrote " << args->output << "\n";
     return 0;
   };
