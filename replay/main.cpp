@@ -49,20 +49,28 @@ int main(int argc, char** argv) {
                    "with --bag: replay only these topics (e.g. myo/emg,myo/imu)")
         ->delimiter(',');
     auto* speed_opt =
-        app.add_option("--speed", speed, "real time x F (default 1: the recording's pace)");
+        app.add_option("--speed", speed, "real time x F, > 0 (default 1: the recording's pace)")
+            ->check(service::NumberAbove(0.0));
     app.add_flag("--max-speed", max_speed,
                  "as fast as the subscribers take it, without loss (reliable keep-all "
                  "tonus_replay_lossless writers; run the subscribers with --lossless)")
         ->excludes(speed_opt);
-    app.add_option("--start", start_s, "window start, s after the recording's first stamp");
-    app.add_option("--end", end_s, "window end (exclusive), s after the first stamp");
+    app.add_option("--start", start_s, "window start, s after the recording's first stamp")
+        ->check(service::NumberAtLeast(0.0));
+    app.add_option("--end", end_s, "window end (exclusive), s after the first stamp")
+        ->check(service::NumberAtLeast(0.0));
     auto* loop_opt =
         app.add_flag("--loop", loop, "replay the window again and again until SIGINT/SIGTERM");
-    app.add_option("--loops", loops, "replay the window N times (stamps shifted each loop)")
+    app.add_option("--loops", loops,
+                   "replay the window N >= 1 times (stamps shifted each loop; --loop: forever)")
+        ->check(service::NumberAtLeast(1.0))
         ->excludes(loop_opt);
     app.add_option("--wait-subscribers", wait_subscribers,
-                   "before sending, wait until every topic has N matched readers");
-    app.add_option("--wait-timeout", wait_timeout_s, "give up waiting after S seconds (exit 1)");
+                   "before sending, wait until every topic has N >= 0 matched readers")
+        ->check(service::NumberAtLeast(0.0));
+    app.add_option("--wait-timeout", wait_timeout_s,
+                   "give up waiting after S > 0 seconds (exit 1)")
+        ->check(service::NumberAbove(0.0));
     app.add_option("--summary", summary_path, "write the per-topic counts as YAML here");
     app.add_flag("--no-progress", no_progress, "no progress bar even on a terminal");
     app.add_flag("--restamp", config.restamp,
@@ -71,7 +79,7 @@ int main(int argc, char** argv) {
     app.footer(
         "Config YAML (--config, every field optional): speed, max_speed, start_s, end_s,\n"
         "loops, wait_subscribers, wait_timeout_s, settle_s, ack_timeout_s,\n"
-        "read.quaternion_norm_tolerance, read.imu_join_tolerance_us, read.max_issues_kept.\n"
+        "read.imu_join_tolerance_us, read.max_issues_kept.\n"
         "Flags override it. Corrupt rows are reported with file:line and skipped; the rest is\n"
         "replayed. Exit 0 when something was replayed, 1 when the recording cannot be opened or\n"
         "the subscribers did not match in time, 3 when the window holds no sample.");
@@ -88,7 +96,6 @@ int main(int argc, char** argv) {
     reader.Number("wait_timeout_s", &config.wait_timeout_s);
     reader.Number("settle_s", &config.settle_s);
     reader.Number("ack_timeout_s", &config.ack_timeout_s);
-    reader.Number("read.quaternion_norm_tolerance", &read.quaternion_norm_tolerance);
     reader.Integer("read.imu_join_tolerance_us", &read.imu_join_tolerance_us);
     int64_t max_issues = static_cast<int64_t>(read.max_issues_kept);
     if (reader.Integer("read.max_issues_kept", &max_issues)) {

@@ -25,7 +25,9 @@ int main(int argc, char** argv) {
                    "record only these topics (rt/tonus/myo/emg, /tonus/myo/emg or myo/emg); "
                    "default: every Tonus topic")
         ->delimiter(',');
-    app.add_option("--duration", duration_s, "stop after S seconds (default: at SIGINT/SIGTERM)");
+    app.add_option("--duration", duration_s,
+                   "stop after S > 0 seconds (default: at SIGINT/SIGTERM)")
+        ->check(service::NumberAbove(0.0));
     app.footer(
         "Config YAML (--config, optional): duration_s, queue_capacity, "
         "bag.messages_per_transaction, bag.synchronous.\nUse --lossless when the publishers "

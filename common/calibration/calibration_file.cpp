@@ -2,9 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "core/csv.hpp"
 
@@ -50,6 +52,18 @@ class Reader {
     return Number(Require(parent, key, path), path);
   }
 
+  // A misspelt key ("c_1", "upper_arm_lenght") would otherwise be ignored silently.
+  void RejectUnknownKeys(const YAML::Node& map, const std::string& prefix,
+                         const std::vector<std::string>& known) const {
+    for (const auto& kv : map) {
+      const std::string key = kv.first.Scalar();
+      if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      Fail(kv.first, prefix + key, "unknown key (known: " + list + ")");
+    }
+  }
+
   std::string OptionalString(const YAML::Node& parent, const std::string& key) const {
     const YAML::Node node = parent[key];
     if (!node) return "";
@@ -82,6 +96,8 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
   }
   const Reader r(name);
   if (!root.IsMap()) r.Fail(root, "(root)", "expected a mapping of calibration fields");
+  r.RejectUnknownKeys(root, "", {"format", "label", "source", "arm", "endpoint", "kbar_j", "c1",
+                                 "c2", "p0", "trials", "fit"});
   const std::string format = r.OptionalString(root, "format");
   if (!format.empty() && format != kFormat)
     r.Fail(root["format"], "format", "unsupported '" + format + "', expected '" + kFormat + "'");
@@ -92,6 +108,9 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
   while (!cal.source.empty() && cal.source.back() == '\n') cal.source.pop_back();  // literal block
   const YAML::Node arm = r.Require(root, "arm", "arm");
   if (!arm.IsMap()) r.Fail(arm, "arm", "expected a mapping");
+  r.RejectUnknownKeys(arm, "arm.", {"upper_arm_length", "forearm_length", "hand_length",
+                                    "upper_arm_mass", "upper_arm_com", "forearm_mass",
+                                    "forearm_com"});
   auto& a = cal.model.arm;
   a.upper_arm_length = r.RequireNumber(arm, "upper_arm_length", "arm.upper_arm_length");
   a.forearm_length = r.RequireNumber(arm, "forearm_length", "arm.forearm_length");
@@ -137,6 +156,9 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
     for (std::size_t k = 0; k < trials.size(); ++k) {
       const std::string path = "trials[" + std::to_string(k) + "]";
       const YAML::Node t = trials[k];
+      if (t.IsMap())
+        r.RejectUnknownKeys(t, path + ".",
+                            {"posture", "level", "p", "q", "reach_residual", "fit_residual"});
       TrialRecord rec;
       rec.posture = static_cast<int>(r.RequireNumber(t, "posture", path + ".posture"));
       rec.level = r.RequireNumber(t, "level", path + ".level");

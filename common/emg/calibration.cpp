@@ -34,22 +34,31 @@ std::size_t SkipSamples(double skip_s, const EnvelopeConfig& config) {
 }
 
 template <typename Sample>
-ChannelValues Mvc(const std::vector<Sample>& samples, const EnvelopeConfig& envelope,
-                  const MvcConfig& mvc) {
+ChannelValues MeanEnvelope(const std::vector<Sample>& samples, const EnvelopeConfig& envelope,
+                           const MvcConfig& mvc, const char* what) {
   std::string why;
   if (!mvc.IsValid(&why)) throw std::invalid_argument(why);
   const std::size_t skip = SkipSamples(mvc.skip_s, envelope);
   const std::size_t min_samples = skip + SkipSamples(1.0, envelope);
   if (samples.size() < min_samples)
-    throw std::invalid_argument("MVC recording has " + std::to_string(samples.size()) +
+    throw std::invalid_argument(std::string(what) + " recording has " + std::to_string(samples.size()) +
                                 " samples, needs >= " + std::to_string(min_samples) +
                                 " (skip_s + 1 s at " + Num(envelope.sample_rate_hz) + " Hz)");
   const std::vector<ChannelValues> env = Envelopes(samples, envelope);
   ChannelValues result{};
-  std::vector<double> column(env.size() - skip);
   for (std::size_t c = 0; c < kMyoChannels; ++c) {
-    for (std::size_t i = skip; i < env.size(); ++i) column[i - skip] = env[i][c];
-    result[c] = Quantile(column, mvc.quantile);
+    double sum = 0.0;
+    for (std::size_t i = skip; i < env.size(); ++i) sum += env[i][c];
+    result[c] = sum / static_cast<double>(env.size() - skip);
+  }
+  return result;
+}
+
+template <typename Sample>
+ChannelValues Mvc(const std::vector<Sample>& samples, const EnvelopeConfig& envelope,
+                  const MvcConfig& mvc) {
+  const ChannelValues result = MeanEnvelope(samples, envelope, mvc, "MVC");
+  for (std::size_t c = 0; c < kMyoChannels; ++c) {
     if (!(result[c] > 0.0) || !std::isfinite(result[c]))
       throw std::runtime_error("MVC of channel " + std::to_string(c) + " = " + Num(result[c]) +
                                " must be finite and > 0 (dead or disconnected pod?)");
@@ -81,9 +90,7 @@ double Quantile(std::vector<double> values, double q) {
 
 bool MvcConfig::IsValid(std::string* why) const {
   std::string msg;
-  if (!(quantile > 0.0 && quantile <= 1.0))
-    msg = "emg.mvc.quantile = " + Num(quantile) + " must be in (0, 1]";
-  else if (!std::isfinite(skip_s) || skip_s < 0.0)
+  if (!std::isfinite(skip_s) || skip_s < 0.0)
     msg = "emg.mvc.skip_s = " + Num(skip_s) + " s must be finite and >= 0";
   else
     return true;
@@ -110,6 +117,11 @@ ChannelValues ComputeMvc(const std::vector<RawEmgSample>& samples, const Envelop
 ChannelValues ComputeMvc(const std::vector<ChannelValues>& samples, const EnvelopeConfig& envelope,
                          const MvcConfig& mvc) {
   return Mvc(samples, envelope, mvc);
+}
+
+ChannelValues ComputeRestLevel(const std::vector<RawEmgSample>& samples,
+                               const EnvelopeConfig& envelope, const MvcConfig& window) {
+  return MeanEnvelope(samples, envelope, window, "rest");
 }
 
 ChannelValues ActivationContrast(const MyoRecording& recording, const EnvelopeConfig& envelope,

@@ -25,12 +25,15 @@ std::vector<ChannelValues> ComputeEnvelopes(const std::vector<ChannelValues>& sa
 // (0-based) in ascending order. Throws when empty or q outside [0, 1].
 double Quantile(std::vector<double> values, double q);
 
+// The one definition of MVC normalisation (library, service and tools alike): the MVC value of
+// a channel is the MEAN envelope over an MVC recording (the subject contracting maximally
+// throughout, after skip_s). "Both muscles at a fraction m of MVC" then means a mean envelope of
+// m times that, and p averaged over the MVC contraction itself is 2 (spec §2.5) by construction.
+// (A quantile is not used: on a window that is all contraction the 0.99 quantile sits on the
+// envelope's ripple peaks, p at MVC 0.76 on the bundled session, and the median sits below the
+// mean of a skewed envelope, p at MVC 2.64.) A recording that is not all contraction is cut to
+// its contraction first (the service's mvc window; the label of a labelled recording).
 struct MvcConfig {
-  // Quantile of the envelope taken as the MVC value. The maximum would be set by a single
-  // artefact (a cable tug, a pod slipping); the 0.99 quantile is the level exceeded during 1 %
-  // of the recording, i.e. still the contraction plateau as long as the subject contracts
-  // maximally for more than ~1 % of it (an MVC trial of 3 s in 30 s is 10 %).
-  double quantile = 0.99;
   // s. Start of the recording left out: the 3 Hz low-pass and the high-pass settle in < 0.5 s.
   double skip_s = 1.0;
   bool IsValid(std::string* why) const;
@@ -43,6 +46,13 @@ ChannelValues ComputeMvc(const std::vector<RawEmgSample>& samples, const Envelop
                          const MvcConfig& mvc = {});
 ChannelValues ComputeMvc(const std::vector<ChannelValues>& samples, const EnvelopeConfig& envelope,
                          const MvcConfig& mvc = {});
+
+// Each channel's mean envelope (envelope units, >= 0) over a rest recording (the subject relaxed,
+// after skip_s): the noise floor and tonic activity that CoactivationConfig::rest_* removes, so
+// that a relaxed arm reads p = 0 (= the calibration's p0) rather than the floor (0.15-0.17 on
+// the bundled session). Same length rule as ComputeMvc; a zero channel is allowed.
+ChannelValues ComputeRestLevel(const std::vector<RawEmgSample>& samples,
+                               const EnvelopeConfig& envelope, const MvcConfig& window = {});
 
 struct ContrastConfig {
   // s. Samples closer than this to a label change are left out: the subject reacts to the cue

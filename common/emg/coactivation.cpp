@@ -32,6 +32,12 @@ const Config& Checked(const Config& config) {
 
 }  // namespace
 
+double NormaliseEnvelope(double envelope, double rest, double mvc) {
+  if (rest == 0.0) return envelope / mvc;  // no floor: the plain ratio, bit for bit
+  if (!(envelope > rest)) return 0.0;
+  return std::sqrt((envelope * envelope - rest * rest) / (mvc * mvc - rest * rest));
+}
+
 double CocIndex(double e_biceps, double e_triceps) {
   const double a = std::max(0.0, e_biceps);
   const double b = std::max(0.0, e_triceps);
@@ -174,11 +180,20 @@ bool CoactivationConfig::IsValid(std::string* why) const {
     return Fail(why, "emg.mvc_biceps = " + Num(mvc_biceps) + " must be finite and > 0");
   if (!std::isfinite(mvc_triceps) || mvc_triceps <= 0.0)
     return Fail(why, "emg.mvc_triceps = " + Num(mvc_triceps) + " must be finite and > 0");
+  if (!(rest_biceps >= 0.0 && rest_biceps < mvc_biceps))
+    return Fail(why, "emg.rest_biceps = " + Num(rest_biceps) + " must be in [0, emg.mvc_biceps = " +
+                         Num(mvc_biceps) + ")");
+  if (!(rest_triceps >= 0.0 && rest_triceps < mvc_triceps))
+    return Fail(why, "emg.rest_triceps = " + Num(rest_triceps) +
+                         " must be in [0, emg.mvc_triceps = " + Num(mvc_triceps) + ")");
   // Upper bound: 10 min of samples, far beyond any sensible window, keeps the buffer small.
   const double max_window = 600.0 * envelope.sample_rate_hz;
   if (window_samples < 1 || window_samples > max_window)
     return Fail(why, "emg.window_samples = " + std::to_string(window_samples) + " must be in 1.." +
                          Num(max_window) + " (10 min at sample_rate_hz)");
+  if (coc_window_samples < 1 || coc_window_samples > max_window)
+    return Fail(why, "emg.coc_window_samples = " + std::to_string(coc_window_samples) +
+                         " must be in 1.." + Num(max_window) + " (10 min at sample_rate_hz)");
   if (!std::isfinite(settle_s) || settle_s < 0.0 || settle_s > 60.0)
     return Fail(why, "emg.settle_s = " + Num(settle_s) + " s must be in 0..60");
   const double period_s = 1.0 / envelope.sample_rate_hz;
@@ -193,6 +208,7 @@ CoactivationProcessor::CoactivationProcessor(const CoactivationConfig& config)
       biceps_filter_(config.envelope),
       triceps_filter_(config.envelope),
       window_(config.window_samples),
+      coc_window_(config.coc_window_samples),
       classifier_(config.level),
       max_gap_ns_(static_cast<std::int64_t>(std::llround(config.max_gap_s * 1e9))),
       settle_samples_(
@@ -202,6 +218,7 @@ void CoactivationProcessor::Restart() {
   biceps_filter_.Reset();
   triceps_filter_.Reset();
   window_.Reset();
+  coc_window_.Reset();
   classifier_.Reset();
   samples_since_start_ = 0;
 }
@@ -248,12 +265,15 @@ CoactivationResult CoactivationProcessor::Step(const std::array<double, kMyoChan
   }
   if (gap) Restart();
 
-  const double eb = biceps_filter_.Step(sample[config_.biceps_channel]) / config_.mvc_biceps;
-  const double et = triceps_filter_.Step(sample[config_.triceps_channel]) / config_.mvc_triceps;
+  const double eb = NormaliseEnvelope(biceps_filter_.Step(sample[config_.biceps_channel]),
+                                      config_.rest_biceps, config_.mvc_biceps);
+  const double et = NormaliseEnvelope(triceps_filter_.Step(sample[config_.triceps_channel]),
+                                      config_.rest_triceps, config_.mvc_triceps);
   r.envelope_biceps = eb;
   r.envelope_triceps = et;
   window_.Push(eb, et);
   ++samples_since_start_;
+  if (samples_since_start_ > settle_samples_) coc_window_.Push(eb, et);  // settled samples only
   // The window holds only settled samples once samples_since_start_ >= settle + W.
   if (gap) return finish(CoactivationStatus::kGap);
   if (samples_since_start_ < settle_samples_ + window_.size()) {
@@ -263,7 +283,7 @@ CoactivationResult CoactivationProcessor::Step(const std::array<double, kMyoChan
   const double mean_b = window_.MeanBiceps();
   const double mean_t = window_.MeanTriceps();
   r.p = mean_b + mean_t;
-  r.coc = CocIndex(mean_b, mean_t);
+  r.coc = CocIndex(coc_window_.MeanBiceps(), coc_window_.MeanTriceps());
   r.level = classifier_.Update(r.p);
   return finish(CoactivationStatus::kOk);
 }

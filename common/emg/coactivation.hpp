@@ -1,12 +1,14 @@
 #pragma once
 // Muscle co-activation from the upper-arm Myo (spec §2.5, thesis eq. 3.20 and eq. 4.6).
 //
-// Per sample (200 Hz): for the biceps and triceps channels, envelope (envelope.hpp) divided by
-// that muscle's MVC envelope value -> E_B, E_T (fraction of MVC). Then over the last W_s samples
+// Per sample (200 Hz): for the biceps and triceps channels, envelope e (envelope.hpp) with the
+// muscle's rest floor r removed in quadrature and normalised by its MVC value M (both envelope
+// units, NormaliseEnvelope) -> E_B, E_T (fraction of MVC, 0 at rest). Then over the last W_s
 //   p   = (1/W_s) sum_{k=0}^{W_s-1} (E_B(t-k) + E_T(t-k))        (both at m of MVC -> p = 2 m)
 //   COC = EMGmin / EMGmax * (EMGmin + EMGmax) / 2 * 100           (eq. 4.6, 0 when both are 0)
-// with EMGmin/EMGmax the smaller/larger of the window means of E_B and E_T (both at m -> 100 m),
-// and a low/mid/high level from p with hysteresis.
+// with EMGmin/EMGmax the smaller/larger of the means of E_B and E_T over the last W_coc samples
+// (a longer window: the min/max of two noisy means is biased low, ~12 % over 0.2 s), and a
+// low/mid/high level from p with hysteresis.
 
 #include <array>
 #include <cstdint>
@@ -21,6 +23,13 @@ namespace tonus::emg {
 // Eq. 4.6 on two normalised envelopes (negative inputs are treated as 0). COC = 0 when both are
 // 0 (no activity means no co-contraction; the limit of the formula along min = 0 is 0 too).
 double CocIndex(double e_biceps, double e_triceps);
+
+// Fraction of MVC of one envelope value: sqrt(max(e^2 - r^2, 0) / (M^2 - r^2)), e the envelope,
+// r the rest floor, M the MVC value (envelope units, 0 <= r < M). The floor (amplifier noise,
+// tonic activity) is uncorrelated with the contraction's signal, so their powers add: removing it
+// in quadrature gives 0 at rest and m at m of MVC; subtracting it linearly would read 20 % low at
+// m = 0.3 for a floor of 8 % MVC. With r = 0 this is e / M.
+double NormaliseEnvelope(double envelope, double rest, double mvc);
 
 // Values match the `level` field of idl/Coactivation.idl (0 low, 1 mid, 2 high); kUnknown (not
 // valid) is never published as a level, `valid` = false says it.
@@ -89,9 +98,17 @@ struct CoactivationConfig {
   // processor give p of a plausible size, they are no substitute for a calibration.
   double mvc_biceps = 30.0;
   double mvc_triceps = 30.0;
+  // Envelope at rest (envelope units, counts), from a rest recording (ComputeRestLevel); removed
+  // in quadrature (NormaliseEnvelope) so a relaxed arm reads p = 0. 0 = no floor removed.
+  double rest_biceps = 0.0;
+  double rest_triceps = 0.0;
   // Samples (at sample_rate_hz) in the eq. 3.20 window. 40 = 0.2 s: averages out the envelope's
   // residual ripple while adding only 0.1 s of delay on top of the low-pass.
   int window_samples = 40;
+  // Samples in the window of the COC means (eq. 4.6). 200 = 1 s: the min/max of two 0.2 s means
+  // of real EMG is ~12 % low (COC 87.8 for 100 at MVC); over 1 s the bias is within 3 %. Costs
+  // COC (previous method only) 0.4 s more delay than p. Until full, the samples held are used.
+  int coc_window_samples = 200;
   // s. After a (re)start the outputs are not valid for settle_s (the 3 Hz low-pass needs
   // ~0.3 s to reach 2 % of its final value) plus the window.
   double settle_s = 0.5;
@@ -148,6 +165,7 @@ class CoactivationProcessor {
   EnvelopeFilter biceps_filter_;
   EnvelopeFilter triceps_filter_;
   CoactivationWindow window_;
+  CoactivationWindow coc_window_;
   LevelClassifier classifier_;
   std::int64_t max_gap_ns_;
   int settle_samples_;

@@ -51,10 +51,6 @@ bool PostureConfig::IsValid(std::string* why) const {
     s << "posture.max_robot_age_ns = " << max_robot_age_ns << " must be > 0";
     return Fail(why, s.str());
   }
-  if (!(unit_norm_tolerance > 0.0 && unit_norm_tolerance <= 0.1)) {
-    s << "posture.unit_norm_tolerance = " << unit_norm_tolerance << " must be in (0, 0.1]";
-    return Fail(why, s.str());
-  }
   if (!(max_wrist_residual_rad > 0.0 && max_wrist_residual_rad <= kPi)) {
     s << "posture.max_wrist_residual_rad = " << max_wrist_residual_rad << " must be in (0, pi]";
     return Fail(why, s.str());

@@ -19,7 +19,8 @@ struct PostureConfig {
   int64_t max_imu_age_ns = 100'000'000;    // ns, an armband sample older than this is stale
                                            // (Myo IMU at 50 Hz: 5 periods)
   int64_t max_robot_age_ns = 100'000'000;  // ns, robot pose older than this: wrist held
-  double unit_norm_tolerance = 1e-3;       // | |q| - 1 | allowed on input quaternions (spec)
+  // Input quaternions: | |q| - 1 | <= core::kUnitQuaternionTolerance (1e-3, spec §2.4), not
+  // configurable (one tolerance for readers, estimator and service).
   double max_wrist_residual_rad = 0.26;    // rad (15 deg), wrist IK misfit above this is flagged
   double max_calibration_residual_rad = 0.087;  // rad (5 deg), calibration rejected above this
 

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "arm/armband_model.hpp"
+#include "core/quaternion.hpp"
 #include "arm/triangle.hpp"
 #include "posture/rotation_fit.hpp"
 
@@ -68,10 +69,10 @@ void CheckArmband(const char* name, int64_t now_ns, const ArmbandSample& sample,
     reason->Add("%s quaternion not finite", name);
   } else {
     const double norm = Norm(sample.orientation);
-    if (std::abs(norm - 1.0) > config.unit_norm_tolerance) {
+    if (!core::IsUnitQuaternionNorm(norm)) {
       *flags |= kNonUnitQuaternion;
       reason->Add("%s quaternion |q| = %.6g not within %.3g of 1", name, norm,
-                  config.unit_norm_tolerance);
+                  core::kUnitQuaternionTolerance);
     }
   }
   if (Stale(now_ns, sample.stamp_ns, config.max_imu_age_ns)) {
@@ -207,8 +208,8 @@ void PostureEstimator::SetHandleToPalm(const Eigen::Quaterniond& rotation,
 CalibrationSummary PostureEstimator::Calibrate(const std::vector<ArmbandSample>& upper,
                                                const std::vector<ArmbandSample>& forearm,
                                                const std::vector<RobotPose>* robot) {
-  ThrowIfBad("upper-arm", upper, config_.unit_norm_tolerance);
-  ThrowIfBad("forearm", forearm, config_.unit_norm_tolerance);
+  ThrowIfBad("upper-arm", upper, core::kUnitQuaternionTolerance);
+  ThrowIfBad("forearm", forearm, core::kUnitQuaternionTolerance);
   CalibrationSummary summary;
   const QuaternionAverage upper_mean = AverageSamples(upper);
   const QuaternionAverage fore_mean = AverageSamples(forearm);
@@ -240,11 +241,11 @@ CalibrationSummary PostureEstimator::Calibrate(const std::vector<ArmbandSample>&
       const double norm = Norm(pose.orientation);
       const Eigen::Vector3d p(pose.position[0], pose.position[1], pose.position[2]);
       if (!AllFinite(pose.orientation) || !p.allFinite() ||
-          std::abs(norm - 1.0) > config_.unit_norm_tolerance) {
+          !core::IsUnitQuaternionNorm(norm)) {
         std::ostringstream e;
         e << "posture calibration: robot pose " << i << " (stamp " << pose.stamp_ns
           << " ns) not finite or quaternion |q| = " << norm << " not unit within "
-          << config_.unit_norm_tolerance;
+          << core::kUnitQuaternionTolerance;
         throw std::runtime_error(e.str());
       }
       orientations.push_back(FromXyzw(pose.orientation));
@@ -372,7 +373,7 @@ PostureResult PostureEstimator::Estimate(int64_t now_ns, const ArmbandSample& up
     const Eigen::Vector3d p(robot->position[0], robot->position[1], robot->position[2]);
     const double norm = Norm(robot->orientation);
     if (!AllFinite(robot->orientation) || !p.allFinite() ||
-        std::abs(norm - 1.0) > config_.unit_norm_tolerance) {
+        !core::IsUnitQuaternionNorm(norm)) {
       flags |= kRobotPoseInvalid | kWristAtReference;
       reason.Add("robot pose not finite or |q| = %.6g not unit: wrist held at the reference", norm);
     } else if (Stale(now_ns, robot->stamp_ns, config_.max_robot_age_ns)) {

@@ -31,7 +31,7 @@ struct RobotPose {
 enum PostureFlag : uint32_t {
   kStaleUpperImu = 1u << 0,      // |now - upper stamp| > max_imu_age_ns          (invalidating)
   kStaleForearmImu = 1u << 1,    // |now - forearm stamp| > max_imu_age_ns        (invalidating)
-  kNonUnitQuaternion = 1u << 2,  // | |q| - 1 | > unit_norm_tolerance (an armband) (invalidating)
+  kNonUnitQuaternion = 1u << 2,  // | |q| - 1 | > core::kUnitQuaternionTolerance (an armband) (invalidating)
   kNotFinite = 1u << 3,          // NaN/inf in an armband quaternion or result    (invalidating)
   kWristAtReference = 1u << 4,   // no usable robot pose: q6, q7 = reference posture's
   kNotCalibrated = 1u << 5,      // no sensor-to-segment calibration yet          (invalidating)

@@ -218,8 +218,6 @@ TEST(PostureConfig, DefaultsValidAndBadFieldsNamed) {
   c.max_imu_age_ns = 0;
   expect_bad(c, "posture.max_imu_age_ns = 0");
   c = config;
-  c.unit_norm_tolerance = -1e-3;
-  expect_bad(c, "posture.unit_norm_tolerance");
   c = config;
   c.max_wrist_residual_rad = std::nan("");
   expect_bad(c, "posture.max_wrist_residual_rad");

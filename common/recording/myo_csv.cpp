@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/csv.hpp"
+#include "core/quaternion.hpp"
 #include "recording/row_reader.hpp"
 
 namespace tonus::recording {
@@ -199,16 +200,16 @@ MyoCsvData ReadMyoCsvSet(const MyoCsvPaths& paths, const ReadOptions& options) {
         continue;
       Eigen::Quaterniond q(w, x, y, z);
       const double norm = q.norm();
-      if (std::abs(norm - 1.0) > options.quaternion_norm_tolerance) {
+      if (!core::IsUnitQuaternionNorm(norm)) {
         row.Skip("w", "quaternion norm " + core::FormatDouble(norm) + " differs from 1 by more than " +
-                          core::FormatDouble(options.quaternion_norm_tolerance));
+                          core::FormatDouble(core::kUnitQuaternionTolerance));
         continue;
       }
       if (stamp_us < last) sorted = false;
       CheckMonotonic(&row, stamp_us, &last, &report);
       ImuRecord record;
       record.stamp_ns = stamp_us * 1000;
-      record.orientation = q.normalized();
+      record.orientation = q;  // as recorded: the consumer judges and normalises
       data.imu.push_back(record);
       row.Keep();
     }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <cmath>
 #include <random>
 
@@ -131,7 +133,7 @@ TEST(MyoCsv, CorruptRowsAreReportedWithFileAndLineAndTheRestKept) {
   EXPECT_FALSE(data.imu[0].has_gyro);
   EXPECT_NEAR(data.imu[0].accel.z(), 9.80665, 1e-12);
   EXPECT_NEAR(data.imu[1].accel.x(), 9.80665, 1e-12);
-  EXPECT_NEAR(data.imu[1].orientation.norm(), 1.0, 1e-15);
+  EXPECT_NEAR(data.imu[1].orientation.norm(), 1.0, 1e-7);  // as recorded (8 digits)
   bool noted = false;
   for (const auto& n : r.notes) noted |= n.find("gyro") != std::string::npos;
   EXPECT_TRUE(noted) << r.Summary();
@@ -146,6 +148,34 @@ TEST(MyoCsv, CorruptRowsAreReportedWithFileAndLineAndTheRestKept) {
     EXPECT_EQ(e.file(), emg);
     EXPECT_EQ(e.line(), 3u);
   }
+}
+
+// Spec §2.4: one tolerance, 1e-3. A norm off by 5e-3 (inside the old reader's 1e-2) is rejected
+// with file:line; one off by 5e-4 is kept exactly as recorded, not renormalised, so the posture
+// estimator sees (and judges) the same number.
+TEST(MyoCsv, QuaternionNormToleranceIsTheSpecs1e3AndNothingIsRenormalised) {
+  TempDir dir("myo_norm");
+  const double off = 1.005, near = 1.0005;
+  std::ostringstream text;
+  text.precision(17);
+  text << "timestamp,x,y,z,w
+0,0,0,0,1
+20000,0,0,0," << off << "
+40000,0,0,0," << near << "
+";
+  WriteText(dir / "orientation-3.csv", text.str());
+  WriteText(dir / "emg-3.csv", "timestamp,emg1,emg2,emg3,emg4,emg5,emg6,emg7,emg8
+0,1,2,3,4,5,6,7,8
+");
+  const MyoCsvData data = ReadMyoCsvSet(FindMyoCsvSet(dir.path()));
+  ASSERT_EQ(data.imu.size(), 2u) << data.report.Summary();
+  EXPECT_EQ(data.imu[1].stamp_ns, 40000000);
+  EXPECT_EQ(data.imu[1].orientation.w(), near);  // bit-exact: no renormalisation
+  ASSERT_EQ(data.report.issues.size(), 1u) << data.report.Summary();
+  EXPECT_EQ(data.report.issues[0].line, 3u);
+  EXPECT_EQ(data.report.issues[0].field, "w");
+  EXPECT_NE(data.report.issues[0].problem.find("0.001"), std::string::npos)
+      << data.report.issues[0].problem;
 }
 
 TEST(MyoCsv, AccelGyroJoinedByNearestStampWithinTolerance) {

@@ -78,8 +78,8 @@ struct ReadReport {
 struct ReadOptions {
   bool strict = false;                 // true: throw core::InputError at the first problem
   std::size_t max_issues_kept = 1000;  // issues listed in the report (all are counted) [count]
-  double quaternion_norm_tolerance = 0.01;  // | |q| - 1 | above this: row rejected [1]; below it
-                                            // the quaternion is renormalised (CSV rounding)
+  // Orientation rows with | |q| - 1 | > core::kUnitQuaternionTolerance (1e-3, spec §2.4) are
+  // rejected with file:line; the others are kept exactly as recorded (not renormalised).
   int64_t imu_join_tolerance_us = 10000;    // accel/gyro row matched to an orientation row when
                                             // within this of its stamp [us] (Myo: same stamps)
 

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/csv.hpp"
+#include "core/quaternion.hpp"
 #include "recording/row_reader.hpp"
 
 namespace tonus::recording {
@@ -27,10 +28,10 @@ RobotStateCsvData ReadRobotStateCsv(const std::string& path, const ReadOptions& 
     for (std::size_t i = 0; i < 16 && good; ++i) good = row.Double(i + 1, &v[i]);
     if (!good) continue;
     const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-    if (std::abs(q.norm() - 1.0) > options.quaternion_norm_tolerance) {
+    if (!core::IsUnitQuaternionNorm(q.norm())) {
       row.Skip("qw", "quaternion norm " + core::FormatDouble(q.norm()) +
                          " differs from 1 by more than " +
-                         core::FormatDouble(options.quaternion_norm_tolerance));
+                         core::FormatDouble(core::kUnitQuaternionTolerance));
       continue;
     }
     if (last != std::numeric_limits<int64_t>::min() && s.stamp_ns < last) {
@@ -41,7 +42,7 @@ RobotStateCsvData ReadRobotStateCsv(const std::string& path, const ReadOptions& 
     }
     last = std::max(last, s.stamp_ns);
     s.position = Eigen::Vector3d(v[0], v[1], v[2]);
-    s.orientation = q.normalized();
+    s.orientation = q;  // as recorded
     s.linear_velocity = Eigen::Vector3d(v[7], v[8], v[9]);
     s.force = Eigen::Vector3d(v[10], v[11], v[12]);
     s.torque = Eigen::Vector3d(v[13], v[14], v[15]);

@@ -38,9 +38,7 @@ std::string ReadReport::Summary() const {
 
 bool ReadOptions::IsValid(std::string* why) const {
   std::ostringstream msg;
-  if (!(quaternion_norm_tolerance > 0.0 && quaternion_norm_tolerance < 1.0))
-    msg << "quaternion_norm_tolerance = " << quaternion_norm_tolerance << " must be in (0, 1)";
-  else if (imu_join_tolerance_us < 0)
+  if (imu_join_tolerance_us < 0)
     msg << "imu_join_tolerance_us = " << imu_join_tolerance_us << " must be >= 0";
   if (msg.str().empty()) return true;
   if (why) *why = msg.str();

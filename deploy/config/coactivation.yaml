@@ -13,7 +13,10 @@ emg:
   triceps_channel: 0
   mvc_biceps: 30   # counts, envelope at MVC: used with mvc.mode fixed only
   mvc_triceps: 30  # counts, idem
+  rest_biceps: 0   # counts, envelope at rest removed in quadrature: used with rest.from_window
+  rest_triceps: 0  # false only (0: no floor)
   window_samples: 40  # samples of the eq. 3.20 window (0.2 s)
+  coc_window_samples: 200  # samples of the COC means (eq. 4.6, 1 s: 0.2 s reads ~12 % low)
   settle_s: 0.5       # s invalid after a (re)start (low-pass settling)
   max_gap_s: 0.05     # s, a larger stamp step restarts the filters
   level:
@@ -27,9 +30,13 @@ mvc:
   end_s: 5.0     # s after the first EMG sample: MVC phase end (2 s); nothing is published
                  # before it, then every sample from the first (buffered) on
   lead_s: 1.0    # s before start_s run through the filters to settle them, then skipped
-  quantile: 0.5  # envelope quantile over the window taken as the MVC: the median of a sustained
-                 # maximal contraction = the plateau that "fraction m of MVC" means (p = 2m);
-                 # 0.99 (the library's, for recordings that are mostly not MVC) reads the ripple
-                 # peaks: p at MVC 0.76 instead of ~2 on the bundled session
+                 # The MVC is the mean envelope over the window (emg::ComputeMvc, docs/emg.md):
+                 # p averaged over the MVC phase is 2 by construction (spec §2.5: p = 2m)
+
+rest:
+  from_window: true  # rest floor = mean envelope over [start_s, end_s) (the synthesiser's
+                     # calibration hold is at rest), removed in quadrature: relaxed -> p = 0 = p0
+  start_s: 1.0       # s after the first EMG sample (filters run from the first; 1 s settling)
+  end_s: 3.0         # s after the first EMG sample, <= mvc.start_s
 
 armband: 0  # EmgSample.armband processed: 0 upper arm (biceps/triceps); others are ignored

@@ -21,7 +21,6 @@ posture:
   max_imu_age_ns: 100000000    # ns, armband sample older than this (vs the upper stamp): stale,
                                # posture invalid (5 periods of the 50 Hz IMU)
   max_robot_age_ns: 100000000  # ns, older robot state: wrist held at the reference (flagged)
-  unit_norm_tolerance: 0.001   # | |q| - 1 | allowed on input quaternions (spec §2.4)
   max_wrist_residual_rad: 0.26         # rad (15 deg), wrist IK misfit above: flagged (not sent)
   max_calibration_residual_rad: 0.087  # rad (5 deg), calibration rejected above (armband tilted
                                        # on the segment or the arm not at the reference)

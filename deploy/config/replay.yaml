@@ -11,6 +11,7 @@ settle_s: 0.3          # s after matching before the first sample (the reader ma
                        # matched our writer: its first reliable samples would need a resend)
 ack_timeout_s: 60.0    # s to wait at the end for every reliable reader's acknowledgement
 read:
-  quaternion_norm_tolerance: 0.01  # | |q| - 1 | above this rejects an orientation row [1]
+  # (orientation rows with | |q| - 1 | > 1e-3 are rejected: the one tolerance of spec §2.4,
+  #  core/quaternion.hpp, not configurable)
   imu_join_tolerance_us: 10000     # accel/gyro row joined to an orientation row within this [us]
   max_issues_kept: 1000            # corrupt rows listed with file:line (all are counted)

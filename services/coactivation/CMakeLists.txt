@@ -9,3 +9,5 @@ tonus_service_executable(NAME coactivation SOURCES main.cpp DEPS tonus_coactivat
 
 tonus_test(NAME coactivation_node_test SOURCES coactivation_node_test.cpp
   DEPS tonus_coactivation_node tonus_dds)
+tonus_test(NAME coactivation_session_test SOURCES session_levels_test.cpp
+  DEPS tonus_coactivation_node tonus_dds tonus_recording tonus_config tonus_core)

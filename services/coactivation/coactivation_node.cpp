@@ -40,8 +40,11 @@ bool CoactivationNodeConfig::IsValid(std::string* why) const {
       << " s and <= 600 s";
   } else if (!std::isfinite(mvc_lead_s) || mvc_lead_s < 0.0) {
     s << "mvc.lead_s = " << mvc_lead_s << " s must be finite and >= 0";
-  } else if (!(mvc_quantile > 0.0 && mvc_quantile <= 1.0)) {
-    s << "mvc.quantile = " << mvc_quantile << " must be in (0, 1]";
+  } else if (rest_from_window && !(rest_start_s >= 0.0 && rest_end_s >= rest_start_s + 1.0 &&
+                                     rest_end_s <= mvc_start_s)) {
+    // ComputeRestLevel needs >= 1 s after its skip; the rest must be known with the MVC.
+    s << "rest.start_s = " << rest_start_s << " s, rest.end_s = " << rest_end_s
+      << " s: need 0 <= start_s, start_s + 1 s <= end_s <= mvc.start_s = " << mvc_start_s << " s";
   } else {
     return true;
   }
@@ -166,12 +169,32 @@ void CoactivationNode::Finalize() {
   }
   try {
     emg::MvcConfig mvc;
-    mvc.quantile = config_.mvc_quantile;
     mvc.skip_s = lead_s;
     const emg::ChannelValues values = emg::ComputeMvc(window, config_.processor.envelope, mvc);
     emg::CoactivationConfig c = config_.processor;
     c.mvc_biceps = values[static_cast<std::size_t>(b)];
     c.mvc_triceps = values[static_cast<std::size_t>(t)];
+    if (config_.rest_from_window) {
+      std::vector<emg::RawEmgSample> rest;
+      const int64_t rest_end_ns = first_stamp_ns_ + Ns(config_.rest_end_s);
+      for (const msg::EmgSample& s : buffer_) {
+        if (s.stamp_ns >= rest_end_ns) break;
+        emg::RawEmgSample raw;
+        raw.fill(s.emg[static_cast<std::size_t>(b)]);
+        raw[static_cast<std::size_t>(t)] = s.emg[static_cast<std::size_t>(t)];
+        rest.push_back(raw);
+      }
+      emg::MvcConfig rest_window;
+      rest_window.skip_s = config_.rest_start_s;
+      const emg::ChannelValues floor =
+          emg::ComputeRestLevel(rest, config_.processor.envelope, rest_window);
+      c.rest_biceps = floor[static_cast<std::size_t>(b)];
+      c.rest_triceps = floor[static_cast<std::size_t>(t)];
+      spdlog::info("coactivation: rest floor from {} samples ({:.3f}..{:.3f} s): biceps {:.4g} "
+                   "counts, triceps {:.4g} counts",
+                   rest.size(), config_.rest_start_s, config_.rest_end_s, c.rest_biceps,
+                   c.rest_triceps);
+    }
     std::string why;
     if (!c.IsValid(&why)) throw std::runtime_error(why);
     config_.processor = c;
@@ -257,7 +280,10 @@ CoactivationNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Integer("emg.triceps_channel", &p.triceps_channel);
   r.Number("emg.mvc_biceps", &p.mvc_biceps);
   r.Number("emg.mvc_triceps", &p.mvc_triceps);
+  r.Number("emg.rest_biceps", &p.rest_biceps);
+  r.Number("emg.rest_triceps", &p.rest_triceps);
   r.Integer("emg.window_samples", &p.window_samples);
+  r.Integer("emg.coc_window_samples", &p.coc_window_samples);
   r.Number("emg.settle_s", &p.settle_s);
   r.Number("emg.max_gap_s", &p.max_gap_s);
   r.Number("emg.level.low_mid_p", &p.level.low_mid_p);
@@ -269,7 +295,9 @@ CoactivationNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Number("mvc.start_s", &c.mvc_start_s);
   r.Number("mvc.end_s", &c.mvc_end_s);
   r.Number("mvc.lead_s", &c.mvc_lead_s);
-  r.Number("mvc.quantile", &c.mvc_quantile);
+  r.Bool("rest.from_window", &c.rest_from_window);
+  r.Number("rest.start_s", &c.rest_start_s);
+  r.Number("rest.end_s", &c.rest_end_s);
   r.Integer("armband", &c.armband);
   r.Finish();
   r.Validate(c);

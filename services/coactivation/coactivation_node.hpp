@@ -42,12 +42,15 @@ struct CoactivationNodeConfig {
   double mvc_end_s = 5.0;    // s after the first EMG sample: MVC phase ends (2 s of MVC)
   double mvc_lead_s = 1.0;   // s before mvc_start_s fed to ComputeMvc to settle the filters
                              // (its skip_s); clipped at the first sample
-  // Envelope quantile over the MVC window taken as the MVC (emg::MvcConfig::quantile). 0.5, not
-  // the library's 0.99: the window IS the sustained maximal contraction, so its median envelope
-  // is the plateau that "fraction m of MVC" refers to (p = 2m, spec §2.5); the 0.99 quantile of a
-  // window that is all contraction sits on the envelope's ripple peaks (x2.6 the median on the
-  // bundled session: p at MVC 0.76 instead of ~2, mid/high levels read as low).
-  double mvc_quantile = 0.5;
+  // The MVC is emg::ComputeMvc's (the mean envelope over the window: one definition for library
+  // and service, emg/calibration.hpp). Rest floor (window mode): the mean envelope over
+  // [rest_start_s, rest_end_s) after the first sample (emg::ComputeRestLevel; the synthesiser's
+  // calibration hold at rest, 0..3 s; the filters run from the first sample, so rest_start_s is
+  // their settling), removed in quadrature (emg::NormaliseEnvelope) so a relaxed arm reads p = 0,
+  // the calibration's p0. rest_from_window = false: emg.rest_biceps/triceps from the config.
+  bool rest_from_window = true;
+  double rest_start_s = 1.0;  // s after the first EMG sample
+  double rest_end_s = 3.0;    // s after the first EMG sample, <= mvc.start_s
   int armband = 0;  // EmgSample::armband processed (0 upper arm); others ignored
   bool IsValid(std::string* why) const;  // names the field (YAML path) and value
 

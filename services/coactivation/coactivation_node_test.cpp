@@ -131,16 +131,27 @@ TEST(CoactivationNode, MvcWindowThenEverySampleFromTheStart) {
   std::vector<emg::RawEmgSample> window(rec.samples.begin() + 400, rec.samples.begin() + 1000);
   emg::MvcConfig mvc;
   mvc.skip_s = 1.0;
-  mvc.quantile = 0.5;  // the service's default (not the library's 0.99)
-  ASSERT_EQ(config.mvc_quantile, 0.5);
   const emg::ChannelValues expected = emg::ComputeMvc(window, config.processor.envelope, mvc);
   EXPECT_EQ(h.node->mvc_biceps(), expected[7]);
   EXPECT_EQ(h.node->mvc_triceps(), expected[0]);
   EXPECT_NE(expected[7], expected[0]);
+  // Independent rest floor: mean envelope over 1.0 <= t < 3.0 s, filtered from sample 0.
+  ASSERT_TRUE(config.rest_from_window);
+  const std::vector<emg::RawEmgSample> head(rec.samples.begin(), rec.samples.begin() + 600);
+  const auto envelopes = emg::ComputeEnvelopes(head, config.processor.envelope);
+  double rest_b = 0.0, rest_t = 0.0;
+  for (std::size_t i = 200; i < 600; ++i) {
+    rest_b += envelopes[i][7];
+    rest_t += envelopes[i][0];
+  }
+  rest_b /= 400.0;
+  rest_t /= 400.0;
 
   emg::CoactivationConfig used = config.processor;
   used.mvc_biceps = expected[7];
   used.mvc_triceps = expected[0];
+  used.rest_biceps = rest_b;
+  used.rest_triceps = rest_t;
   ExpectIdentical(h.got, upper, used);  // from sample 0: nothing lost
 }
 
@@ -206,7 +217,12 @@ TEST(CoactivationServiceConfig, ShippedFileIsTheDefaults) {
   EXPECT_EQ(c.mvc_start_s, d.mvc_start_s);
   EXPECT_EQ(c.mvc_end_s, d.mvc_end_s);
   EXPECT_EQ(c.mvc_lead_s, d.mvc_lead_s);
-  EXPECT_EQ(c.mvc_quantile, d.mvc_quantile);
+  EXPECT_EQ(p.rest_biceps, q.rest_biceps);
+  EXPECT_EQ(p.rest_triceps, q.rest_triceps);
+  EXPECT_EQ(p.coc_window_samples, q.coc_window_samples);
+  EXPECT_EQ(c.rest_from_window, d.rest_from_window);
+  EXPECT_EQ(c.rest_start_s, d.rest_start_s);
+  EXPECT_EQ(c.rest_end_s, d.rest_end_s);
   EXPECT_EQ(c.armband, d.armband);
   auto bad = config::ConfigReader::FromText("emg:\n  lowpass_hz: 3\n", "t.yaml");  // misplaced
   EXPECT_THROW(ReadConfig(bad), config::ConfigError);

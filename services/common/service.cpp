@@ -71,13 +71,48 @@ std::unique_ptr<dds::Transport> ServiceContext::MakeTransport() const {
   return std::make_unique<dds::FastDdsTransport>(config);
 }
 
+namespace {
+CLI::Validator NumberBound(double bound, bool inclusive) {
+  const std::string rule = std::string(inclusive ? ">= " : "> ") + CLI::detail::to_string(bound);
+  return CLI::Validator(
+      [bound, inclusive, rule](std::string& text) -> std::string {
+        double value = 0.0;
+        try {
+          std::size_t used = 0;
+          value = std::stod(text, &used);
+          if (used != text.size()) return text + " is not a number";
+        } catch (const std::exception&) {
+          return text + " is not a number";
+        }
+        if (inclusive ? value >= bound : value > bound) return "";
+        return text + " must be " + rule;
+      },
+      rule);
+}
+}  // namespace
+
+CLI::Validator NumberAtLeast(double bound) { return NumberBound(bound, true); }
+CLI::Validator NumberAbove(double bound) { return NumberBound(bound, false); }
+
 int RunService(int argc, char** argv, const std::string& name, const std::string& description,
                const AddFlags& add_flags, const Run& run) {
   CLI::App app{description, "tonus-" + name};
   ServiceFlags flags;
   app.add_option("--config", flags.config_path, "service configuration YAML (default: built-in)")
       ->check(CLI::ExistingFile);
-  app.add_option("--domain", flags.domain_id, "DDS domain id (overrides TONUS_DOMAIN_ID)");
+  app.add_option("--domain", flags.domain_id,
+                 "DDS domain id 0..232 (overrides TONUS_DOMAIN_ID; default: that, else 0)")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            try {
+              std::size_t used = 0;
+              const long id = std::stol(text, &used);
+              if (used == text.size() && id >= 0 && id <= 232) return "";
+            } catch (const std::exception&) {
+            }
+            return text + " must be an integer in 0..232";
+          },
+          "0..232"));
   app.add_option("--profiles", flags.profiles_xml,
                  "Fast DDS QoS profiles XML (default: " + DefaultProfilesPath() + ")");
   app.add_option("--participant-profile", flags.participant_profile,

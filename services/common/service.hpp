@@ -93,6 +93,12 @@ std::string DefaultProfilesPath();
 // The deploy/ directory of the source tree this binary was built from (for default configs).
 std::string DeployDir();
 
+// CLI11 checks for flags whose default is a "not set" sentinel (-1, 0): an explicit value
+// outside the range is refused naming it and the bound ("--speed: 0 must be > 0"), instead of
+// silently meaning "not set". Inclusive: value >= bound; otherwise value > bound.
+CLI::Validator NumberAtLeast(double bound);
+CLI::Validator NumberAbove(double bound);
+
 using AddFlags = std::function<void(CLI::App&)>;
 using Run = std::function<int(const ServiceContext&)>;
 int RunService(int argc, char** argv, const std::string& name, const std::string& description,

@@ -8,6 +8,8 @@
 #include <limits>
 #include <sstream>
 
+#include "core/quaternion.hpp"
+
 namespace tonus::posture_service {
 namespace {
 
@@ -80,6 +82,21 @@ bool PostureNodeConfig::IsValid(std::string* why) const {
   if (!arm.IsValid(why)) return false;  // names arm.<field>
   if (!estimator.IsValid(why)) return false;
   std::ostringstream s;
+  // Human segment lengths (adult range, generous: stature 1.1-2.4 m at spec §2.2's ratios): a
+  // 3 m upper arm is a unit slip (mm, cm) that would put every elbow and wrist off silently.
+  // (That they equal the calibration's arm is not checked here: deploy/config/posture.yaml.)
+  const struct {
+    const char* name;
+    double value, low, high;  // m
+  } lengths[] = {{"upper_arm_length", arm.upper_arm_length, 0.15, 0.50},
+                 {"forearm_length", arm.forearm_length, 0.12, 0.40},
+                 {"hand_length", arm.hand_length, 0.02, 0.15}};
+  for (const auto& l : lengths)
+    if (!(l.value >= l.low && l.value <= l.high)) {
+      s << "arm." << l.name << " = " << l.value << " m is outside the human range [" << l.low
+        << ", " << l.high << "] m";
+      return Fail(why, s.str());
+    }
   if (!std::isfinite(hold_s) || hold_s <= 0.0 || hold_s > 600.0)
     s << "calibration.hold_s = " << hold_s << " s must be in (0, 600]";
   else if (min_hold_samples < 1)
@@ -161,7 +178,7 @@ void PostureNode::FeedHold(HoldWindow* w, const msg::ImuSample& s) {
     w->complete = true;
     return;
   }
-  if (!UnitQuaternion(s.orientation, config_.estimator.unit_norm_tolerance) ||
+  if (!UnitQuaternion(s.orientation, core::kUnitQuaternionTolerance) ||
       w->samples.size() >= w->samples.capacity()) {
     ++counters_.hold_samples_rejected;
     return;
@@ -365,7 +382,7 @@ void PostureNode::OnRobot(const msg::RobotState& s) {
   if (config_.calibration_mode == CalibrationMode::kHold && !estimator_.calibrated()) {
     bool finite = true;
     for (double v : s.position) finite = finite && std::isfinite(v);
-    if (finite && UnitQuaternion(s.orientation, config_.estimator.unit_norm_tolerance)) {
+    if (finite && UnitQuaternion(s.orientation, core::kUnitQuaternionTolerance)) {
       if (robot_hold_.size() == robot_hold_.capacity()) {
         const auto hold_ns = static_cast<int64_t>(std::llround(config_.hold_s * 1e9));
         const int64_t oldest_kept = newest_robot_ns_ - hold_ns;
@@ -465,7 +482,6 @@ PostureNodeConfig ReadConfig(config::ConfigReader& r) {
   if (r.Integer("posture.max_imu_age_ns", &ns)) e.max_imu_age_ns = ns;
   ns = e.max_robot_age_ns;
   if (r.Integer("posture.max_robot_age_ns", &ns)) e.max_robot_age_ns = ns;
-  r.Number("posture.unit_norm_tolerance", &e.unit_norm_tolerance);
   r.Number("posture.max_wrist_residual_rad", &e.max_wrist_residual_rad);
   r.Number("posture.max_calibration_residual_rad", &e.max_calibration_residual_rad);
   r.Number("posture.longitude_min_radius", &e.longitude_min_radius);

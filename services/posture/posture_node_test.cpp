@@ -375,7 +375,6 @@ TEST(PostureServiceConfig, ShippedFileIsTheDefaults) {
   EXPECT_EQ(e.reference_posture, f.reference_posture);
   EXPECT_EQ(e.max_imu_age_ns, f.max_imu_age_ns);
   EXPECT_EQ(e.max_robot_age_ns, f.max_robot_age_ns);
-  EXPECT_EQ(e.unit_norm_tolerance, f.unit_norm_tolerance);
   EXPECT_EQ(e.max_wrist_residual_rad, f.max_wrist_residual_rad);
   EXPECT_EQ(e.max_calibration_residual_rad, f.max_calibration_residual_rad);
   EXPECT_EQ(e.longitude_min_radius, f.longitude_min_radius);

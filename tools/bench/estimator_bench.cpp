@@ -153,8 +153,13 @@ const bool kRegistered = RegisterBench(
     "estimator", "one stiffness estimate vs an Orocos KDL baseline (G by central differences)",
     [](CLI::App* app) {
       auto args = std::make_shared<Args>();
-      app->add_option("--postures", args->postures, "postures per batch")->capture_default_str();
-      app->add_option("--batches", args->batches, "batches (median taken)")->capture_default_str();
+      // At least one of each: an empty batch would time nothing (and print 0/0 as a speedup).
+      app->add_option("--postures", args->postures, "postures per batch (1..10^7)")
+          ->check(CLI::Range(1, 10'000'000))
+          ->capture_default_str();
+      app->add_option("--batches", args->batches, "batches, median taken (1..10^5)")
+          ->check(CLI::Range(1, 100'000))
+          ->capture_default_str();
       return [args] { return Run(*args); };
     });
 

@@ -10,9 +10,11 @@ int main(int argc, char** argv) {
       argc, argv, "monitor", "tonus-monitor: record and summarise Tonus estimates",
       [&](CLI::App& app) {
         app.add_option("--output", options.output_dir, "directory for the CSV files")->required();
-        app.add_option("--duration", options.duration_s, "stop after S seconds (0: never)");
+        app.add_option("--duration", options.duration_s, "stop after S >= 0 seconds (0: never)")
+            ->check(tonus::service::NumberAtLeast(0.0));
         app.add_option("--idle-timeout", options.idle_timeout_s,
-                       "stop S seconds after the last message (0: never)");
+                       "stop S >= 0 seconds after the last message (0: never)")
+            ->check(tonus::service::NumberAtLeast(0.0));
         app.add_option("--until-stiffness", options.until_stiffness,
                        "stop after N arm/stiffness messages");
         app.add_option("--until-admittance", options.until_admittance,

@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 
@@ -45,6 +46,30 @@ arm::ArmParameters LoadArm(const std::string& path, std::string* source) {
     throw std::runtime_error(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   const YAML::Node a = root["arm"] ? root["arm"] : root;
+  if (!a.IsMap()) throw std::runtime_error(path + ": field 'arm': expected a mapping");
+  // Unknown keys are refused: a misspelt length would otherwise silently keep the default.
+  const bool anthropometric = a["height"] || a["body_mass"];
+  const std::vector<std::string> known =
+      anthropometric ? std::vector<std::string>{"height", "body_mass"}
+                     : std::vector<std::string>{"upper_arm_length", "upper_arm_mass",
+                                                "upper_arm_com",    "forearm_length",
+                                                "forearm_mass",     "forearm_com",
+                                                "hand_length"};
+  if (root["arm"])
+    for (const auto& kv : root)
+      if (kv.first.Scalar() != "arm")
+        throw std::runtime_error(path + ":" + std::to_string(kv.first.Mark().line + 1) +
+                                 ": field '" + kv.first.Scalar() +
+                                 "': unknown key (expected only 'arm:')");
+  for (const auto& kv : a) {
+    const std::string key = kv.first.Scalar();
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      throw std::runtime_error(path + ":" + std::to_string(kv.first.Mark().line + 1) +
+                               ": field 'arm." + key + "': unknown key (expected " + list + ")");
+    }
+  }
   auto number = [&](const char* key) {
     if (!a[key]) throw std::runtime_error(path + ": field 'arm." + std::string(key) + "': missing");
     try {
@@ -55,7 +80,7 @@ arm::ArmParameters LoadArm(const std::string& path, std::string* source) {
     }
   };
   arm::ArmParameters arm;
-  if (a["height"] || a["body_mass"]) {
+  if (anthropometric) {
     arm = arm::ArmParameters::FromAnthropometry(number("height"), number("body_mass"));
     *source = "spec §2.2 anthropometry for height " + std::to_string(arm.upper_arm_length / 0.186) +
               " m and the body mass of " + path;

@@ -1,0 +1,185 @@
+// Inputs checked against physics (issue 13 §2): every bad input below used to run and exit 0
+// with wrong numbers; each must now exit non-zero with a message naming the value and its bound
+// (files: file:line:field) and leave no output file. Each test first runs the good input, so it
+// fails when the command itself is broken rather than passing vacuously.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace tonus {
+namespace {
+
+std::string Temp(const std::string& name) {
+  return ::testing::TempDir() + "tonus_checks_" + std::to_string(::getpid()) + "_" + name;
+}
+
+std::string Bin(const std::string& name) { return std::string(TONUS_BIN_DIR) + "/" + name; }
+std::string Source(const std::string& path) { return std::string(TONUS_SOURCE_DIR) + "/" + path; }
+
+struct Outcome {
+  int exit_code = 0;
+  std::string err;  // stderr + stdout
+};
+
+Outcome Run(const std::string& command) {
+  const std::string log = Temp("run.log");
+  const int status = std::system((command + " >" + log + " 2>&1").c_str());
+  std::ifstream in(log);
+  std::stringstream s;
+  s << in.rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
+}
+
+void ExpectRefused(const std::string& command, const std::vector<std::string>& mentions) {
+  const Outcome o = Run(command);
+  EXPECT_NE(o.exit_code, 0) << command << "\n" << o.err;
+  for (const auto& m : mentions)
+    EXPECT_NE(o.err.find(m), std::string::npos) << command << ": expected '" << m << "' in\n"
+                                                << o.err;
+}
+
+const std::string kCalibration = Source("deploy/config/calibration.yaml");
+
+std::string EstimateInput(const std::string& name, const std::string& header,
+                          const std::vector<std::string>& rows) {
+  const std::string path = Temp(name);
+  std::ofstream out(path);
+  out << header << "\n";
+  for (const auto& r : rows) out << r << "\n";
+  return path;
+}
+
+TEST(CliInputChecks, EstimateRefusesImplausibleP_BackwardsTimeAndUnknownColumns) {
+  const std::string header = "t,q1,q2,q3,q4,q5,q6,q7,p";
+  const std::string q = ",0.3,0.4,1.2,-1.4,-1.5,1.5,0";
+  const std::string output = Temp("est_out.csv");
+  auto estimate = [&](const std::string& input, const std::string& extra = "") {
+    return Bin("tonus") + " estimate --calibration " + kCalibration + " --input " + input +
+           " --output " + output + " " + extra;
+  };
+  const std::string good = EstimateInput("good.csv", header, {"0" + q + ",0.5", "0.01" + q + ",2"});
+  ASSERT_EQ(Run(estimate(good)).exit_code, 0) << Run(estimate(good)).err;
+  std::remove(output.c_str());
+
+  for (const char* p : {"9999", "-3"}) {
+    const std::string in = EstimateInput("p.csv", header, {"0" + q + ",0.5", "0.01" + q + "," + p});
+    ExpectRefused(estimate(in), {in + ":3: field 'p'", std::string("p = ") + p, "[0, 10]"});
+    EXPECT_FALSE(std::ifstream(output).good()) << "no output for p = " << p;
+  }
+  const std::string back = EstimateInput("back.csv", header, {"0.5" + q + ",0.5", "0.2" + q + ",1"});
+  ExpectRefused(estimate(back), {back + ":3: field 't'", "goes backwards", "0.5"});
+  const std::string upper =
+      EstimateInput("coc.csv", header + ",COC", {"0" + q + ",0.5,20", "0.01" + q + ",1,40"});
+  ExpectRefused(estimate(upper, "--method previous"), {upper + ":1: field 'COC'", "unknown column"});
+  const std::string coc =
+      EstimateInput("coc2.csv", header + ",coc", {"0" + q + ",0.5,20", "0.01" + q + ",1,-4"});
+  ExpectRefused(estimate(coc, "--method previous"), {coc + ":3: field 'coc'", "coc = -4"});
+  EXPECT_FALSE(std::ifstream(output).good());
+}
+
+TEST(CliInputChecks, IdentifyRefusesBandAboveNyquistAndNonPhysicalArms) {
+  const std::string pert = Temp("pert.csv"), imp = Temp("imp.yaml");
+  ASSERT_EQ(Run(Bin("tonus") + " perturb --output " + pert + " --duration 60").exit_code, 0);
+  const Outcome good = Run(Bin("tonus") + " identify --perturbation " + pert + " --output " + imp);
+  ASSERT_EQ(good.exit_code, 0) << good.err;
+  std::remove(imp.c_str());
+  ExpectRefused(Bin("tonus") + " identify --perturbation " + pert + " --output " + imp +
+                    " --band-high 1000",
+                {"band_high_hz = 1000", "Nyquist"});
+  EXPECT_FALSE(std::ifstream(imp).good());
+  // A non-physical result written on purpose is refused by the damping-table builder.
+  const std::string bad_imp = Temp("bad_imp.yaml");
+  {
+    std::ofstream out(bad_imp);  // as tonus identify --allow-nonphysical would write it
+    out << "format: tonus-impedance\nversion: 1\nsource: hand\n"
+           "I_H: [-29, 0, 0, 0, 1, 0, 0, 0, 1]\nD_H: [10, 0, 0, 0, 10, 0, 0, 0, 10]\n"
+           "K_H: [600, 0, 0, 0, 300, 0, 0, 0, 400]\n";
+  }
+  const std::string table = Temp("table.yaml");
+  ExpectRefused(Bin("tonus") + " damping-table --output " + table + " --trial 0,0.3,0,0," +
+                    bad_imp,
+                {bad_imp + ":4: field 'I_H'", "I_xx = -29"});
+  EXPECT_FALSE(std::ifstream(table).good());
+}
+
+TEST(CliInputChecks, PerturbRefusesNegativeStiffness) {
+  const std::string pert = Temp("pert_neg.csv");
+  ExpectRefused(Bin("tonus") + " perturb --output " + pert + " --stiffness -600,300,400",
+                {"--stiffness", "K_xx = -600", "> 0"});
+  ExpectRefused(Bin("tonus") + " perturb --output " + pert + " --damping 15,-10,12",
+                {"--damping", "D_yy = -10"});
+  EXPECT_FALSE(std::ifstream(pert).good());
+}
+
+TEST(CliInputChecks, DampingServiceRefusesNegativeDampingTable) {
+  std::ifstream in(Source("deploy/config/damping_table.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::size_t d = yaml.find("D_H: [");
+  ASSERT_NE(d, std::string::npos);
+  yaml.replace(d + 6, yaml.find(',', d) - d - 6, "-62930");
+  const std::string table = Temp("neg_table.yaml");
+  std::ofstream(table) << yaml;
+  // Refused before any DDS participant is created (the table is read at setup).
+  ExpectRefused(Bin("tonus-damping") + " --domain 231 --table " + table,
+                {table + ":", "D_H", "-62930", "not positive definite"});
+}
+
+TEST(CliInputChecks, UnknownKeysInCalibrationAndArmFilesAreRefused) {
+  std::ifstream in(kCalibration);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::size_t c1 = yaml.find("\nc1:");
+  ASSERT_NE(c1, std::string::npos);
+  yaml.replace(c1, 4, "\nc_1:");
+  const std::string cal = Temp("cal_unknown.yaml"), in_csv = Temp("cal_in.csv");
+  std::ofstream(cal) << yaml;
+  std::ofstream(in_csv) << "t,q1,q2,q3,q4,q5,q6,q7,p\n0,0.3,0.4,1.2,-1.4,-1.5,1.5,0,0.5\n";
+  ExpectRefused(Bin("tonus") + " estimate --calibration " + cal + " --input " + in_csv +
+                    " --output " + Temp("cal_out.csv"),
+                {cal + ":", "field 'c_1'", "unknown key"});
+  const std::string arm = Temp("arm.yaml");
+  std::ofstream(arm) << "arm:\n  height: 1.7\n  body_mass: 70\n  upper_arm_lenght: 0.3\n";
+  ExpectRefused(Bin("tonus") + " calibrate --trials " + Source("deploy/data/thesis_table_4_1.csv") +
+                    " --positions " + Source("deploy/data/thesis_positions.csv") + " --arm " + arm +
+                    " --output " + Temp("cal_new.yaml"),
+                {arm + ":4: field 'arm.upper_arm_lenght'", "unknown key"});
+}
+
+TEST(CliInputChecks, PostureConfigRefusesAThreeMetreUpperArm) {
+  std::ifstream in(Source("deploy/config/posture.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::size_t at = yaml.find("upper_arm_length: 0.304");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, std::string("upper_arm_length: 0.304").size(), "upper_arm_length: 3.0");
+  const std::string config = Temp("posture.yaml");
+  std::ofstream(config) << yaml;
+  ExpectRefused(Bin("tonus-posture") + " --domain 231 --config " + config,
+                {"arm.upper_arm_length = 3", "[0.15, 0.5] m"});
+}
+
+TEST(CliInputChecks, SentinelValuesGivenExplicitlyAreRefused) {
+  ExpectRefused(Bin("tonus-posture") + " --domain -1", {"--domain", "-1", "0..232"});
+  ExpectRefused(Bin("tonus-posture") + " --domain 300", {"300", "0..232"});
+  const std::string myo = Source("replay/data/session-p5p7/upper_arm");
+  ExpectRefused(Bin("tonus-replay") + " --speed 0 --bag " + myo, {"--speed", "0 must be > 0"});
+  ExpectRefused(Bin("tonus-replay") + " --loops -2 --bag " + myo, {"--loops", "-2 must be >= 1"});
+  ExpectRefused(Bin("tonus-replay") + " --start -1 --bag " + myo, {"--start", "-1 must be >= 0"});
+  ExpectRefused(Bin("tonus-record") + " --duration -1 --output " + Temp("bag"),
+                {"--duration", "-1 must be > 0"});
+  ExpectRefused(Bin("tonus-monitor") + " --duration -1 --output " + Temp("mon"),
+                {"--duration", "-1 must be >= 0"});
+  ExpectRefused(Bin("tonus-bench") + " estimator --postures 0", {"--postures", "0", "1"});
+}
+
+}  // namespace
+}  // namespace tonus
