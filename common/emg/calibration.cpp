@@ -120,8 +120,18 @@ ChannelValues ComputeMvc(const std::vector<ChannelValues>& samples, const Envelo
 }
 
 ChannelValues ComputeRestLevel(const std::vector<RawEmgSample>& samples,
-                               const EnvelopeConfig& envelope, const MvcConfig& window) {
-  return MeanEnvelope(samples, envelope, window, "rest");
+                               const EnvelopeConfig& envelope, const MvcConfig& window,
+                               double quantile) {
+  MeanEnvelope(samples, envelope, window, "rest");  // validates window and length
+  const std::vector<ChannelValues> env = Envelopes(samples, envelope);
+  const std::size_t skip = SkipSamples(window.skip_s, envelope);
+  ChannelValues result{};
+  std::vector<double> column(env.size() - skip);
+  for (std::size_t c = 0; c < kMyoChannels; ++c) {
+    for (std::size_t i = skip; i < env.size(); ++i) column[i - skip] = env[i][c];
+    result[c] = std::max(0.0, Quantile(column, quantile));
+  }
+  return result;
 }
 
 ChannelValues ActivationContrast(const MyoRecording& recording, const EnvelopeConfig& envelope,

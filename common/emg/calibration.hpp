@@ -47,12 +47,15 @@ ChannelValues ComputeMvc(const std::vector<RawEmgSample>& samples, const Envelop
 ChannelValues ComputeMvc(const std::vector<ChannelValues>& samples, const EnvelopeConfig& envelope,
                          const MvcConfig& mvc = {});
 
-// Each channel's mean envelope (envelope units, >= 0) over a rest recording (the subject relaxed,
-// after skip_s): the noise floor and tonic activity that CoactivationConfig::rest_* removes, so
-// that a relaxed arm reads p = 0 (= the calibration's p0) rather than the floor (0.15-0.17 on
-// the bundled session). Same length rule as ComputeMvc; a zero channel is allowed.
+// Each channel's rest floor (envelope units, >= 0) over a rest recording (the subject relaxed,
+// after window.skip_s): the `quantile` of its envelope, i.e. the level a relaxed muscle stays
+// below that fraction of the time (noise floor + tonic activity + their fluctuation).
+// CoactivationConfig::rest_* removes it, so that a relaxed arm reads p ~ 0 (= the calibration's
+// p0) rather than the floor (0.15-0.17 on the bundled session); the mean would leave the upper
+// half of the fluctuation (p 0.05 at rest). Same length rule as ComputeMvc; 0 is allowed.
 ChannelValues ComputeRestLevel(const std::vector<RawEmgSample>& samples,
-                               const EnvelopeConfig& envelope, const MvcConfig& window = {});
+                               const EnvelopeConfig& envelope, const MvcConfig& window = {},
+                               double quantile = 0.95);
 
 struct ContrastConfig {
   // s. Samples closer than this to a label change are left out: the subject reacts to the cue

@@ -120,7 +120,10 @@ CalibrationCheck CheckArmbandCalibration(const ArmbandCalibration& calibration,
         msg << name << " band: at the second posture the calibrated segment axis is "
             << out.axis_error_rad * kDeg << " deg off the true one (limit "
             << options.max_axis_error_rad * kDeg << " deg)"
-            << (out.axis_error_rad > 2.0 ? ": the band is worn the other way round" : "");
+            // A reversed band mirrors the elevation: the error is twice the inclination.
+            << (out.axis_error_rad > 1.5 * inclination
+                    ? ": twice the segment's inclination, the band is worn the other way round"
+                    : "");
         add(msg.str());
       }
     }

@@ -57,8 +57,8 @@ double GravityTiltRad(const Eigen::Quaterniond& measured, const Eigen::Vector3d&
 
 // Angle [rad] between the segment's distal axis (base frame) that `calibration` infers from the
 // reading `measured` and the true one at the known posture `check` (forward kinematics): ~0 for
-// a good calibration, ~pi for a reversed band when the segment is inclined at `check`, the
-// off-axis angle for a band off the segment axis.
+// a good calibration, twice the segment's inclination at `check` for a reversed band (its
+// elevation is mirrored), of the order of the offset for a band off the segment axis.
 double SegmentAxisErrorRad(const arm::ArmFrames& check, arm::Segment segment,
                            const Eigen::Quaterniond& measured,
                            const ArmbandCalibration& calibration);

@@ -24,12 +24,13 @@ arm::ArmFrames Frames(const arm::JointVector& q) {
   return f;
 }
 
-// The second reference posture of docs/posture.md: from q_init, upper arm lowered 45 deg
-// (shoulder abduction down), forearm raised (elbow still 90 deg): both segments inclined.
+// The second reference posture of docs/posture.md: from q_init, upper arm lowered 40 deg
+// (q2 = -0.7 rad) and turned about its axis so the forearm points 43 deg up (q3 = pi/2 + 1.1
+// rad), elbow still at 90 deg: both segments inclined.
 arm::JointVector CheckPosture() {
   arm::JointVector q = arm::InitialConfiguration();
-  q[1] = 0.8;   // rad
-  q[3] = -1.2;  // rad
+  q[1] = -0.7;  // rad
+  q[2] += 1.1;  // rad
   return q;
 }
 
@@ -83,12 +84,19 @@ TEST(CalibrationCheck, ModelBandsThatPassTheHoldAreFlaggedByTheChecks) {
           cal, seg, ref_reading, AccelAtRest(true_ref), &check, check_reading);
       const bool good = std::string(c.name) == "good";
       EXPECT_EQ(r.passed, good) << c.name << ": " << r.reason;
-      if (!good) EXPECT_FALSE(r.reason.empty()) << c.name;
+      if (!good) {
+        EXPECT_FALSE(r.reason.empty()) << c.name;
+      }
       if (std::string(c.name) == "reversed") {
-        EXPECT_GT(r.axis_error_rad, 2.0) << c.name;
+        // The elevation is mirrored: the error is twice the segment's inclination.
+        const double inclination =
+            std::asin(std::abs(check.rotation[arm::SegmentFrame(seg)].col(1).z()));
+        EXPECT_NEAR(r.axis_error_rad, 2.0 * inclination, 1e-6) << c.name;
         EXPECT_NE(r.reason.find("other way round"), std::string::npos) << r.reason;
       }
-      if (std::string(c.name).rfind("tilted", 0) == 0) EXPECT_NEAR(r.gravity_tilt_rad, 5 * kDeg, 1e-9);
+      if (std::string(c.name).rfind("tilted", 0) == 0) {
+        EXPECT_NEAR(r.gravity_tilt_rad, 5 * kDeg, 1e-9);
+      }
       if (good) {
         EXPECT_LT(r.gravity_tilt_rad, 1e-9);
         EXPECT_LT(r.axis_error_rad, 1e-9);

@@ -158,15 +158,10 @@ TEST(MyoCsv, QuaternionNormToleranceIsTheSpecs1e3AndNothingIsRenormalised) {
   const double off = 1.005, near = 1.0005;
   std::ostringstream text;
   text.precision(17);
-  text << "timestamp,x,y,z,w
-0,0,0,0,1
-20000,0,0,0," << off << "
-40000,0,0,0," << near << "
-";
+  text << "timestamp,x,y,z,w\n0,0,0,0,1\n20000,0,0,0," << off << "\n40000,0,0,0," << near << "\n";
   WriteText(dir / "orientation-3.csv", text.str());
-  WriteText(dir / "emg-3.csv", "timestamp,emg1,emg2,emg3,emg4,emg5,emg6,emg7,emg8
-0,1,2,3,4,5,6,7,8
-");
+  WriteText(dir / "emg-3.csv",
+            "timestamp,emg1,emg2,emg3,emg4,emg5,emg6,emg7,emg8\n0,1,2,3,4,5,6,7,8\n");
   const MyoCsvData data = ReadMyoCsvSet(FindMyoCsvSet(dir.path()));
   ASSERT_EQ(data.imu.size(), 2u) << data.report.Summary();
   EXPECT_EQ(data.imu[1].stamp_ns, 40000000);

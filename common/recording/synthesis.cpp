@@ -272,6 +272,27 @@ EmgSource LoadEmgSource(const std::string& session_dir) {
     return source.contrast[static_cast<std::size_t>(a)] > source.contrast[static_cast<std::size_t>(b)];
   });
   source.channels = {order[0], order[1]};
+  // Stationary amplitude: gain = global RMS / RMS over the centred 1 s (cyclic: the material is
+  // replayed in a loop), per channel, by a running sum of squares about the global mean.
+  const std::size_t n = source.active.size();
+  const std::size_t half = std::min<std::size_t>(100, (n - 1) / 2);  // 0.5 s at 200 Hz
+  std::array<double, kEmgChannels> mean{};
+  for (const auto& s : source.active)
+    for (std::size_t c = 0; c < kEmgChannels; ++c) mean[c] += s[c] / static_cast<double>(n);
+  source.active_gain.assign(n, {});
+  for (std::size_t c = 0; c < kEmgChannels; ++c) {
+    auto sq = [&](std::size_t i) {
+      const double d = source.active[i % n][c] - mean[c];
+      return d * d;
+    };
+    double window = 0.0;
+    for (std::size_t k = n - half; k < n + half + 1; ++k) window += sq(k);  // around sample 0
+    for (std::size_t i = 0; i < n; ++i) {
+      const double local = std::sqrt(window / static_cast<double>(2 * half + 1));
+      source.active_gain[i][c] = local > 1e-9 ? active_rms[c] / local : 1.0;
+      window += sq(i + half + 1) - sq(i + n - half);
+    }
+  }
   return source;
 }
 
@@ -319,10 +340,11 @@ SynthesisSummary SynthesizeSession(const SynthesisOptions& o) {
       const double m = EvaluateScenario(scenario, o, static_cast<double>(static_cast<int64_t>(k) * emg_period) * 1e-9).activation;
       const Sample& rest = source.rest[rest_i];
       const Sample& active = source.active[active_i];
+      const auto& gain = source.active_gain[active_i];
       rest_i = (rest_i + 1) % source.rest.size();
       active_i = (active_i + 1) % source.active.size();
       for (std::size_t c = 0; c < kEmgChannels; ++c) {
-        const double v = rest[c] + std::round(m * o.mvc_gain * active[c]);
+        const double v = rest[c] + std::round(m * o.mvc_gain * gain[c] * active[c]);
         emg[k].emg[c] = static_cast<int8_t>(std::clamp(v, -128.0, 127.0));
       }
     }

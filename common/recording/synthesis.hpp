@@ -23,8 +23,9 @@
 //   in the CSV): 1 g along the sensor's up axis at rest.
 // - EMG (emg_rate_hz): real Myo samples of ../shared/data/myo-readings (MIT licence, copied into
 //   the output): rest = consecutive samples of 0.txt (rest throughout); activation m in [0, 1]
-//   adds round(m * mvc_gain * a) to every channel, a = consecutive samples of the 'fist'
-//   (label 7) segments of 7.txt (0.5 s trimmed at each label change), clamped to int8. The two
+//   adds round(m * mvc_gain * g * a) to every channel, a = consecutive samples of the 'fist'
+//   (label 7) segments of 7.txt (0.5 s trimmed at each label change), g = EmgSource::active_gain
+//   (amplitude made stationary at 1 s), clamped to int8. The two
 //   channels with the highest fist-vs-rest RMS contrast play biceps and triceps.
 // - Robot state (robot_rate_hz): handle pose = palm (frame 7) pose * handle_in_palm, expressed
 //   in the robot base (robot_base_in_shoulder, identity by default); velocity by central
@@ -138,6 +139,11 @@ double MinimumJerk(double tau);
 struct EmgSource {
   std::vector<std::array<int8_t, kEmgChannels>> rest;    // 0.txt samples
   std::vector<std::array<int8_t, kEmgChannels>> active;  // 7.txt fist samples, trimmed
+  // Per active sample and channel: RMS of the whole fist material / its RMS over the 1 s
+  // (centred, cyclic) around the sample. The real fists vary in strength by tens of percent
+  // between segments; applied to `active` it makes "activation m" mean m times one stationary
+  // MVC amplitude, so the truth p = 2m holds for envelopes (issue 13), not only on average.
+  std::vector<std::array<double, kEmgChannels>> active_gain;
   std::array<double, kEmgChannels> contrast{};  // RMS(fist) / RMS(rest of 7.txt) per channel
   std::array<int, 2> channels{};                // two highest contrasts, highest first
 };

@@ -30,6 +30,7 @@ mvc:
   end_s: 5.0     # s after the first EMG sample: MVC phase end (2 s); nothing is published
                  # before it, then every sample from the first (buffered) on
   lead_s: 1.0    # s before start_s run through the filters to settle them, then skipped
+  edge_s: 0.25   # s at the start of the MVC phase also skipped (the envelope's rise)
                  # The MVC is the mean envelope over the window (emg::ComputeMvc, docs/emg.md):
                  # p averaged over the MVC phase is 2 by construction (spec §2.5: p = 2m)
 
@@ -38,5 +39,7 @@ rest:
                      # calibration hold is at rest), removed in quadrature: relaxed -> p = 0 = p0
   start_s: 1.0       # s after the first EMG sample (filters run from the first; 1 s settling)
   end_s: 3.0         # s after the first EMG sample, <= mvc.start_s
+  quantile: 0.95     # floor = this quantile of the rest envelope (the mean would leave half of
+                     # its fluctuation: p 0.05 at rest instead of ~0.01)
 
 armband: 0  # EmgSample.armband processed: 0 upper arm (biceps/triceps); others are ignored

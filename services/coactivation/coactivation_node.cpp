@@ -40,6 +40,11 @@ bool CoactivationNodeConfig::IsValid(std::string* why) const {
       << " s and <= 600 s";
   } else if (!std::isfinite(mvc_lead_s) || mvc_lead_s < 0.0) {
     s << "mvc.lead_s = " << mvc_lead_s << " s must be finite and >= 0";
+  } else if (!(mvc_edge_s >= 0.0 && mvc_edge_s <= 0.5 * (mvc_end_s - mvc_start_s) - 0.5)) {
+    // ComputeMvc needs >= 1 s after lead + edge.
+    s << "mvc.edge_s = " << mvc_edge_s << " s must be in [0, (mvc.end_s - mvc.start_s)/2 - 0.5 s]";
+  } else if (rest_from_window && !(rest_quantile > 0.0 && rest_quantile < 1.0)) {
+    s << "rest.quantile = " << rest_quantile << " must be in (0, 1)";
   } else if (rest_from_window && !(rest_start_s >= 0.0 && rest_end_s >= rest_start_s + 1.0 &&
                                      rest_end_s <= mvc_start_s)) {
     // ComputeRestLevel needs >= 1 s after its skip; the rest must be known with the MVC.
@@ -169,7 +174,7 @@ void CoactivationNode::Finalize() {
   }
   try {
     emg::MvcConfig mvc;
-    mvc.skip_s = lead_s;
+    mvc.skip_s = lead_s + config_.mvc_edge_s;
     const emg::ChannelValues values = emg::ComputeMvc(window, config_.processor.envelope, mvc);
     emg::CoactivationConfig c = config_.processor;
     c.mvc_biceps = values[static_cast<std::size_t>(b)];
@@ -187,7 +192,8 @@ void CoactivationNode::Finalize() {
       emg::MvcConfig rest_window;
       rest_window.skip_s = config_.rest_start_s;
       const emg::ChannelValues floor =
-          emg::ComputeRestLevel(rest, config_.processor.envelope, rest_window);
+          emg::ComputeRestLevel(rest, config_.processor.envelope, rest_window,
+                                config_.rest_quantile);
       c.rest_biceps = floor[static_cast<std::size_t>(b)];
       c.rest_triceps = floor[static_cast<std::size_t>(t)];
       spdlog::info("coactivation: rest floor from {} samples ({:.3f}..{:.3f} s): biceps {:.4g} "
@@ -298,6 +304,8 @@ CoactivationNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Bool("rest.from_window", &c.rest_from_window);
   r.Number("rest.start_s", &c.rest_start_s);
   r.Number("rest.end_s", &c.rest_end_s);
+  r.Number("rest.quantile", &c.rest_quantile);
+  r.Number("mvc.edge_s", &c.mvc_edge_s);
   r.Integer("armband", &c.armband);
   r.Finish();
   r.Validate(c);

@@ -42,6 +42,8 @@ struct CoactivationNodeConfig {
   double mvc_end_s = 5.0;    // s after the first EMG sample: MVC phase ends (2 s of MVC)
   double mvc_lead_s = 1.0;   // s before mvc_start_s fed to ComputeMvc to settle the filters
                              // (its skip_s); clipped at the first sample
+  double mvc_edge_s = 0.25;  // s at the start of the MVC phase also left out: the envelope's
+                             // rise (3 Hz low-pass, ~0.1 s to 90 %) is not yet the contraction
   // The MVC is emg::ComputeMvc's (the mean envelope over the window: one definition for library
   // and service, emg/calibration.hpp). Rest floor (window mode): the mean envelope over
   // [rest_start_s, rest_end_s) after the first sample (emg::ComputeRestLevel; the synthesiser's
@@ -51,6 +53,7 @@ struct CoactivationNodeConfig {
   bool rest_from_window = true;
   double rest_start_s = 1.0;  // s after the first EMG sample
   double rest_end_s = 3.0;    // s after the first EMG sample, <= mvc.start_s
+  double rest_quantile = 0.95;  // envelope quantile taken as the floor (emg::ComputeRestLevel)
   int armband = 0;  // EmgSample::armband processed (0 upper arm); others ignored
   bool IsValid(std::string* why) const;  // names the field (YAML path) and value
 

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -127,25 +128,30 @@ TEST(CoactivationNode, MvcWindowThenEverySampleFromTheStart) {
   h.Feed(std::vector<msg::EmgSample>(upper.begin() + 1000, upper.end()), {}, 50);
   ASSERT_TRUE(h.node->mvc_known());
 
-  // Independent MVC: samples at 2.0 <= t < 5.0 s (indices 400..999), first 1 s skipped.
+  // Independent MVC: samples at 2.0 <= t < 5.0 s (indices 400..999), the first 1 s (lead) and
+  // the 0.25 s edge skipped.
   std::vector<emg::RawEmgSample> window(rec.samples.begin() + 400, rec.samples.begin() + 1000);
   emg::MvcConfig mvc;
-  mvc.skip_s = 1.0;
+  ASSERT_EQ(config.mvc_edge_s, 0.25);
+  mvc.skip_s = 1.25;
   const emg::ChannelValues expected = emg::ComputeMvc(window, config.processor.envelope, mvc);
   EXPECT_EQ(h.node->mvc_biceps(), expected[7]);
   EXPECT_EQ(h.node->mvc_triceps(), expected[0]);
   EXPECT_NE(expected[7], expected[0]);
-  // Independent rest floor: mean envelope over 1.0 <= t < 3.0 s, filtered from sample 0.
+  // Independent rest floor: 0.95 quantile (rank floor(0.95 * 399) of the sorted values) of the
+  // envelope over 1.0 <= t < 3.0 s, filtered from sample 0.
   ASSERT_TRUE(config.rest_from_window);
+  ASSERT_EQ(config.rest_quantile, 0.95);
   const std::vector<emg::RawEmgSample> head(rec.samples.begin(), rec.samples.begin() + 600);
   const auto envelopes = emg::ComputeEnvelopes(head, config.processor.envelope);
-  double rest_b = 0.0, rest_t = 0.0;
+  std::vector<double> col_b, col_t;
   for (std::size_t i = 200; i < 600; ++i) {
-    rest_b += envelopes[i][7];
-    rest_t += envelopes[i][0];
+    col_b.push_back(envelopes[i][7]);
+    col_t.push_back(envelopes[i][0]);
   }
-  rest_b /= 400.0;
-  rest_t /= 400.0;
+  std::sort(col_b.begin(), col_b.end());
+  std::sort(col_t.begin(), col_t.end());
+  const double rest_b = std::max(0.0, col_b[379]), rest_t = std::max(0.0, col_t[379]);
 
   emg::CoactivationConfig used = config.processor;
   used.mvc_biceps = expected[7];
@@ -223,6 +229,8 @@ TEST(CoactivationServiceConfig, ShippedFileIsTheDefaults) {
   EXPECT_EQ(c.rest_from_window, d.rest_from_window);
   EXPECT_EQ(c.rest_start_s, d.rest_start_s);
   EXPECT_EQ(c.rest_end_s, d.rest_end_s);
+  EXPECT_EQ(c.rest_quantile, d.rest_quantile);
+  EXPECT_EQ(c.mvc_edge_s, d.mvc_edge_s);
   EXPECT_EQ(c.armband, d.armband);
   auto bad = config::ConfigReader::FromText("emg:\n  lowpass_hz: 3\n", "t.yaml");  // misplaced
   EXPECT_THROW(ReadConfig(bad), config::ConfigError);

@@ -5,7 +5,8 @@
 //   - p within 5 % of 2m in the mid (m = 0.3), high (m = 0.7) and MVC (m = 1) phases;
 //   - COC within 3 % of 100 m in those phases (eq. 4.6 over 0.2 s means was ~12 % low);
 //   - the level holds its phase: "low" at most 5 % of the mid phase (was 54 %).
-// Statistics are over each phase's samples from 0.5 s after its start (envelope lag + window).
+// Statistics are over each phase's samples from 0.5 s after its start (envelope lag + window;
+// COC from 1.3 s: its window is 1 s).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -26,9 +27,9 @@ constexpr int64_t kSessionStartNs = 1'700'000'000'000'000'000;  // session.yaml 
 
 struct PhaseStats {
   double sum_p = 0.0, sum_coc = 0.0;
-  std::size_t n = 0, low = 0;
+  std::size_t n = 0, low = 0, n_coc = 0;
   double MeanP() const { return sum_p / static_cast<double>(n); }
-  double MeanCoc() const { return sum_coc / static_cast<double>(n); }
+  double MeanCoc() const { return sum_coc / static_cast<double>(n_coc); }
 };
 
 TEST(CoactivationSession, ShippedConfigReadsTheSynthesisedLevels) {
@@ -81,9 +82,13 @@ TEST(CoactivationSession, ShippedConfigReadsTheSynthesisedLevels) {
     true_p[level] = truth.rows[row][p_col];
     PhaseStats& s = by_level[level];
     s.sum_p += m.p;
-    s.sum_coc += m.coc;
     ++s.n;
     if (m.level == 0) ++s.low;
+    // COC: its 1 s window (emg.coc_window_samples) lags more: from 1.3 s after the change.
+    if (t_s - phase_start_s >= 1.3) {
+      s.sum_coc += m.coc;
+      ++s.n_coc;
+    }
   }
   ASSERT_EQ(by_level.size(), 4u);
   const char* names[] = {"rest", "mid", "high", "mvc"};
