@@ -68,8 +68,7 @@ int main(int argc, char** argv) {
     app.add_option("--wait-subscribers", wait_subscribers,
                    "before sending, wait until every topic has N >= 0 matched readers")
         ->check(service::NumberAtLeast(0.0));
-    app.add_option("--wait-timeout", wait_timeout_s,
-                   "give up waiting after S > 0 seconds (exit 1)")
+    app.add_option("--wait-timeout", wait_timeout_s, "give up waiting after S > 0 seconds (exit 1)")
         ->check(service::NumberAbove(0.0));
     app.add_option("--summary", summary_path, "write the per-topic counts as YAML here");
     app.add_flag("--no-progress", no_progress, "no progress bar even on a terminal");

@@ -41,7 +41,8 @@ ChannelValues MeanEnvelope(const std::vector<Sample>& samples, const EnvelopeCon
   const std::size_t skip = SkipSamples(mvc.skip_s, envelope);
   const std::size_t min_samples = skip + SkipSamples(1.0, envelope);
   if (samples.size() < min_samples)
-    throw std::invalid_argument(std::string(what) + " recording has " + std::to_string(samples.size()) +
+    throw std::invalid_argument(std::string(what) + " recording has " +
+                                std::to_string(samples.size()) +
                                 " samples, needs >= " + std::to_string(min_samples) +
                                 " (skip_s + 1 s at " + Num(envelope.sample_rate_hz) + " Hz)");
   const std::vector<ChannelValues> env = Envelopes(samples, envelope);

@@ -38,6 +38,17 @@ double NormaliseEnvelope(double envelope, double rest, double mvc) {
   return std::sqrt((envelope * envelope - rest * rest) / (mvc * mvc - rest * rest));
 }
 
+double CocIndexNoiseCorrected(double a, double b, double var_of_difference) {
+  a = std::max(0.0, a);
+  b = std::max(0.0, b);
+  const double s = 0.5 * (a + b);
+  if (!(s > 0.0)) return 0.0;
+  const double d_obs = 0.5 * std::abs(a - b);
+  const double d2 = d_obs * d_obs - 0.25 * std::max(0.0, var_of_difference);
+  const double d = d2 > 0.0 ? std::sqrt(d2) : 0.0;
+  return (s - d) / (s + d) * s * 100.0;
+}
+
 double CocIndex(double e_biceps, double e_triceps) {
   const double a = std::max(0.0, e_biceps);
   const double b = std::max(0.0, e_triceps);
@@ -155,6 +166,16 @@ double CoactivationWindow::MeanBiceps() const {
   return sum / count_;
 }
 
+double CoactivationWindow::MeanSquaredDifference() const {
+  if (count_ == 0) return kNaN;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < biceps_.size(); ++i) {
+    const double d = biceps_[i] - triceps_[i];
+    sum += d * d;
+  }
+  return sum / count_;
+}
+
 double CoactivationWindow::MeanTriceps() const {
   if (count_ == 0) return kNaN;
   double sum = 0.0;
@@ -181,8 +202,8 @@ bool CoactivationConfig::IsValid(std::string* why) const {
   if (!std::isfinite(mvc_triceps) || mvc_triceps <= 0.0)
     return Fail(why, "emg.mvc_triceps = " + Num(mvc_triceps) + " must be finite and > 0");
   if (!(rest_biceps >= 0.0 && rest_biceps < mvc_biceps))
-    return Fail(why, "emg.rest_biceps = " + Num(rest_biceps) + " must be in [0, emg.mvc_biceps = " +
-                         Num(mvc_biceps) + ")");
+    return Fail(why, "emg.rest_biceps = " + Num(rest_biceps) +
+                         " must be in [0, emg.mvc_biceps = " + Num(mvc_biceps) + ")");
   if (!(rest_triceps >= 0.0 && rest_triceps < mvc_triceps))
     return Fail(why, "emg.rest_triceps = " + Num(rest_triceps) +
                          " must be in [0, emg.mvc_triceps = " + Num(mvc_triceps) + ")");
@@ -283,7 +304,15 @@ CoactivationResult CoactivationProcessor::Step(const std::array<double, kMyoChan
   const double mean_b = window_.MeanBiceps();
   const double mean_t = window_.MeanTriceps();
   r.p = mean_b + mean_t;
-  r.coc = CocIndex(coc_window_.MeanBiceps(), coc_window_.MeanTriceps());
+  // Noise of the difference of the two window means: the per-sample variance of E_B - E_T over
+  // the window divided by the independent samples in it, 2 x ENBW x duration (ENBW of the
+  // 2nd-order Butterworth low-pass = pi fc / (2 sqrt 2) = 1.11 fc: 6.7 per second at 3 Hz).
+  const double cb = coc_window_.MeanBiceps(), ct = coc_window_.MeanTriceps();
+  const double spread = std::max(0.0, coc_window_.MeanSquaredDifference() - (cb - ct) * (cb - ct));
+  const double independent =
+      std::max(1.0, 2.0 * 1.1107 * config_.envelope.lowpass_hz * coc_window_.count() /
+                        config_.envelope.sample_rate_hz);
+  r.coc = CocIndexNoiseCorrected(cb, ct, spread / independent);
   r.level = classifier_.Update(r.p);
   return finish(CoactivationStatus::kOk);
 }

@@ -7,8 +7,8 @@
 //   p   = (1/W_s) sum_{k=0}^{W_s-1} (E_B(t-k) + E_T(t-k))        (both at m of MVC -> p = 2 m)
 //   COC = EMGmin / EMGmax * (EMGmin + EMGmax) / 2 * 100           (eq. 4.6, 0 when both are 0)
 // with EMGmin/EMGmax the smaller/larger of the means of E_B and E_T over the last W_coc samples
-// (a longer window: the min/max of two noisy means is biased low, ~12 % over 0.2 s), and a
-// low/mid/high level from p with hysteresis.
+// (a longer window, and the noise bias of min/max removed: CocIndexNoiseCorrected; the plain
+// index over 0.2 s means read ~12 % low), and a low/mid/high level from p with hysteresis.
 
 #include <array>
 #include <cstdint>
@@ -24,6 +24,14 @@ namespace tonus::emg {
 // 0 (no activity means no co-contraction; the limit of the formula along min = 0 is 0 too).
 double CocIndex(double e_biceps, double e_triceps);
 
+// Eq. 4.6 on two window means a, b (negative treated as 0) with the noise bias of min/max
+// removed: the half-difference d = |a - b|/2 of two noisy means is inflated by their noise
+// (E[d^2] = d_true^2 + var_of_difference / 4), so with s = (a + b)/2 and
+// d = sqrt(max(d^2 - var_of_difference/4, 0)): COC = (s - d)/(s + d) * s * 100. With
+// var_of_difference = 0 this is CocIndex(a, b). Both at m with noise -> ~100 m (the plain index
+// reads 100 m (1 - 2 E|noise|): ~5 % low over 1 s windows of real EMG at m = 0.3).
+double CocIndexNoiseCorrected(double a, double b, double var_of_difference);
+
 // Fraction of MVC of one envelope value: sqrt(max(e^2 - r^2, 0) / (M^2 - r^2)), e the envelope,
 // r the rest floor, M the MVC value (envelope units, 0 <= r < M). The floor (amplifier noise,
 // tonic activity) is uncorrelated with the contraction's signal, so their powers add: removing it
@@ -37,9 +45,11 @@ enum class ActivationLevel : std::uint8_t { kLow = 0, kMid = 1, kHigh = 2, kUnkn
 const char* ToString(ActivationLevel level);
 
 struct LevelConfig {
-  // Index p (dimensionless, 2 = both muscles at MVC). Boundary low|mid: 0.5 = both muscles at
-  // 25 % MVC, i.e. above relaxed guiding (a few % MVC) and below a deliberate stiffening.
-  double low_mid_p = 0.5;
+  // Index p (dimensionless, 2 = both muscles at MVC). Boundary low|mid: 0.3 = both muscles at
+  // 15 % MVC, midway between relaxed guiding (p ~ 0 with the rest floor removed) and the lowest
+  // deliberate co-contraction level (the thesis' 25 %, the synthesiser's 30 % MVC: p 0.5-0.6).
+  // (0.5 put the boundary just below a 30 % level: its fluctuation read "low" 12-54 % of it.)
+  double low_mid_p = 0.3;
   // Boundary mid|high: 1.0 = both muscles at 50 % MVC (the thesis' levels are 0/25/50/75 %).
   double mid_high_p = 1.0;
   // Full width of the dead band centred on each boundary: the level rises when p >= boundary +
@@ -77,6 +87,8 @@ class CoactivationWindow {
   double MeanBiceps() const;
   double MeanTriceps() const;
   double P() const { return MeanBiceps() + MeanTriceps(); }  // eq. 3.20 when full()
+  // Mean of (E_B - E_T)^2 over the samples held (for the noise of the difference of the means).
+  double MeanSquaredDifference() const;
 
  private:
   std::vector<double> biceps_;

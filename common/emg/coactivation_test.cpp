@@ -60,7 +60,9 @@ TEST(EmgCoactivationWindow, SlidingSumMatchesHandComputation) {
 }
 
 TEST(EmgLevelClassifier, HysteresisBoundsAreExact) {
-  LevelConfig config;  // 0.5, 1.0, band 0.1
+  LevelConfig config;  // band 0.1
+  config.low_mid_p = 0.5;
+  config.mid_high_p = 1.0;
   LevelClassifier c(config);
   EXPECT_EQ(c.Update(0.52), ActivationLevel::kMid);  // first call: no hysteresis
   c.Reset();

@@ -87,8 +87,9 @@ CalibrationCheck CheckArmbandCalibration(const ArmbandCalibration& calibration,
   msg.precision(3);
   out.gravity_tilt_rad = GravityTiltRad(measured_at_reference, accel_at_reference);
   if (!std::isfinite(out.gravity_tilt_rad)) {
-    add(std::string(name) + " band: no accelerometer reading at the reference: world-frame tilt "
-                            "not checked");
+    add(std::string(name) +
+        " band: no accelerometer reading at the reference: world-frame tilt "
+        "not checked");
   } else if (out.gravity_tilt_rad > options.max_gravity_tilt_rad) {
     msg.str("");
     msg << name << " band: its world frame is tilted " << out.gravity_tilt_rad * kDeg
@@ -102,10 +103,8 @@ CalibrationCheck CheckArmbandCalibration(const ArmbandCalibration& calibration,
         " band: no second reference posture: a reversed band or one off the segment axis "
         "cannot be told at a horizontal reference");
   } else {
-    const double inclination =
-        std::asin(std::min(1.0, std::abs(check_posture->rotation[arm::SegmentFrame(segment)]
-                                             .col(1)
-                                             .z())));
+    const double inclination = std::asin(
+        std::min(1.0, std::abs(check_posture->rotation[arm::SegmentFrame(segment)].col(1).z())));
     if (inclination < options.min_check_inclination_rad) {
       msg.str("");
       msg << name << " band: the second posture inclines the segment only " << inclination * kDeg
@@ -113,13 +112,14 @@ CalibrationCheck CheckArmbandCalibration(const ArmbandCalibration& calibration,
           << " deg to show a reversal)";
       add(msg.str());
     } else {
-      out.axis_error_rad = SegmentAxisErrorRad(*check_posture, segment, measured_at_check,
-                                               calibration);
+      out.axis_error_rad =
+          SegmentAxisErrorRad(*check_posture, segment, measured_at_check, calibration);
       if (out.axis_error_rad > options.max_axis_error_rad) {
         msg.str("");
         msg << name << " band: at the second posture the calibrated segment axis is "
             << out.axis_error_rad * kDeg << " deg off the true one (limit "
-            << options.max_axis_error_rad * kDeg << " deg)"
+            << options.max_axis_error_rad * kDeg
+            << " deg)"
             // A reversed band mirrors the elevation: the error is twice the inclination.
             << (out.axis_error_rad > 1.5 * inclination
                     ? ": twice the segment's inclination, the band is worn the other way round"

@@ -34,7 +34,8 @@ arm::JointVector CheckPosture() {
   return q;
 }
 
-Eigen::Quaterniond Reading(const arm::ArmFrames& f, arm::Segment s, const Eigen::Quaterniond& mount) {
+Eigen::Quaterniond Reading(const arm::ArmFrames& f, arm::Segment s,
+                           const Eigen::Quaterniond& mount) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(kMount.heading, Eigen::Vector3d::UnitZ())) *
          Eigen::Quaterniond(f.rotation[arm::SegmentFrame(s)]) * mount;
 }
@@ -51,7 +52,7 @@ Eigen::Vector3d AccelAtRest(const Eigen::Quaterniond& true_reading) {
 
 struct Case {
   const char* name;
-  Eigen::Quaterniond mount;      // sensor in the segment frame
+  Eigen::Quaterniond mount;       // sensor in the segment frame
   Eigen::Quaterniond world_tilt;  // fusion's world frame error (applied to the reading)
 };
 
@@ -59,15 +60,15 @@ TEST(CalibrationCheck, ModelBandsThatPassTheHoldAreFlaggedByTheChecks) {
   const arm::ArmFrames reference = Frames(arm::InitialConfiguration());
   const arm::ArmFrames check = Frames(CheckPosture());
   for (arm::Segment seg : {arm::Segment::kUpperArm, arm::Segment::kForearm}) {
-    const double inclination = std::asin(std::abs(check.rotation[arm::SegmentFrame(seg)].col(1).z()));
+    const double inclination =
+        std::asin(std::abs(check.rotation[arm::SegmentFrame(seg)].col(1).z()));
     ASSERT_GT(inclination, 30 * kDeg) << "check posture must incline both segments";
   }
   const Eigen::Quaterniond none = Eigen::Quaterniond::Identity();
   const Case cases[] = {
       {"good", Mount(0.0), none},
       {"reversed", Mount(kPi), none},
-      {"tilted world 5 deg",
-       Mount(0.0),
+      {"tilted world 5 deg", Mount(0.0),
        Eigen::Quaterniond(Eigen::AngleAxisd(5 * kDeg, Eigen::Vector3d(1, 1, 0).normalized()))},
       {"5 deg off the axis", Mount(5 * kDeg), none},
   };
@@ -119,22 +120,23 @@ TEST(CalibrationCheck, NoisyGoodBandPassesAndUnobservedChecksAreFlagged) {
     const Eigen::Quaterniond true_ref = Reading(reference, seg, Mount(0.0));
     const Eigen::Quaterniond ref_reading = noisy(true_ref);
     const ArmbandCalibration cal = FitArmband(reference, seg, ref_reading);
-    const CalibrationCheck r = CheckArmbandCalibration(
-        cal, seg, ref_reading, AccelAtRest(true_ref), &check, noisy(Reading(check, seg, Mount(0.0))));
+    const CalibrationCheck r =
+        CheckArmbandCalibration(cal, seg, ref_reading, AccelAtRest(true_ref), &check,
+                                noisy(Reading(check, seg, Mount(0.0))));
     EXPECT_TRUE(r.passed) << r.reason;
   }
   // Nothing observed: not passed, and the reason says what was not checked.
   const Eigen::Quaterniond q = Reading(reference, arm::Segment::kUpperArm, Mount(0.0));
-  const CalibrationCheck blind =
-      CheckArmbandCalibration(FitArmband(reference, arm::Segment::kUpperArm, q),
-                              arm::Segment::kUpperArm, q, Eigen::Vector3d::Constant(NAN), nullptr, q);
+  const CalibrationCheck blind = CheckArmbandCalibration(
+      FitArmband(reference, arm::Segment::kUpperArm, q), arm::Segment::kUpperArm, q,
+      Eigen::Vector3d::Constant(NAN), nullptr, q);
   EXPECT_FALSE(blind.passed);
   EXPECT_NE(blind.reason.find("no accelerometer"), std::string::npos) << blind.reason;
   EXPECT_NE(blind.reason.find("no second reference posture"), std::string::npos) << blind.reason;
   // A second posture that leaves the segment horizontal cannot show a reversal: flagged.
-  const CalibrationCheck flat = CheckArmbandCalibration(
-      FitArmband(reference, arm::Segment::kUpperArm, q), arm::Segment::kUpperArm, q,
-      AccelAtRest(q), &reference, q);
+  const CalibrationCheck flat =
+      CheckArmbandCalibration(FitArmband(reference, arm::Segment::kUpperArm, q),
+                              arm::Segment::kUpperArm, q, AccelAtRest(q), &reference, q);
   EXPECT_FALSE(flat.passed);
   EXPECT_NE(flat.reason.find("inclines the segment only"), std::string::npos) << flat.reason;
 }

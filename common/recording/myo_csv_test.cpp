@@ -2,10 +2,9 @@
 
 #include <gtest/gtest.h>
 
-#include <sstream>
-
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include "core/csv.hpp"
 #include "recording/robot_state_csv.hpp"
@@ -35,7 +34,8 @@ void RandomRecording(std::mt19937_64& rng, std::vector<EmgRecord>* emg,
   for (int k = 0; k < 100; ++k) {
     ImuRecord r;
     r.stamp_ns = t0 + k * 20000000 + 1000;
-    r.orientation = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized();
+    r.orientation =
+        Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized();
     r.accel = Eigen::Vector3d(normal(rng), normal(rng), normal(rng) + 9.8);
     r.gyro = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
     r.has_accel = r.has_gyro = true;
@@ -96,8 +96,8 @@ TEST(MyoCsv, CorruptRowsAreReportedWithFileAndLineAndTheRestKept) {
   WriteText(dir / "orientation-1.csv",
             "timestamp,x,y,z,w\n"
             "1000,0,0,0,1\n"
-            "21000,0,0,0,nan\n"            // line 3: not finite
-            "41000,0.5,0.5,0.5,0.9\n"      // line 4: norm 1.17
+            "21000,0,0,0,nan\n"        // line 3: not finite
+            "41000,0.5,0.5,0.5,0.9\n"  // line 4: norm 1.17
             "61000,0,0,0.70710678,0.70710678\n");
   WriteText(dir / "accelerometer-1.csv", "timestamp,x,y,z\n1000,0,0,1\n61000,1,0,0\n");
   // No gyro file: handled, noted.
@@ -175,7 +175,8 @@ TEST(MyoCsv, QuaternionNormToleranceIsTheSpecs1e3AndNothingIsRenormalised) {
 
 TEST(MyoCsv, AccelGyroJoinedByNearestStampWithinTolerance) {
   TempDir dir("myo_join");
-  WriteText(dir / "orientation-7.csv", "timestamp,x,y,z,w\n0,0,0,0,1\n20000,0,0,0,1\n40000,0,0,0,1\n");
+  WriteText(dir / "orientation-7.csv",
+            "timestamp,x,y,z,w\n0,0,0,0,1\n20000,0,0,0,1\n40000,0,0,0,1\n");
   WriteText(dir / "gyro-7.csv", "timestamp,x,y,z\n19990,90,0,0\n0,180,0,0\n");  // unsorted
   WriteText(dir / "accelerometer-7.csv", "timestamp,x,y,z\n100000,1,0,0\n");
   const MyoCsvData data = ReadMyoCsvSet(FindMyoCsvSet(dir.path(), "", "7"));
@@ -211,7 +212,8 @@ TEST(RobotStateCsv, RoundTripAndCorruptRows) {
     auto& s = states[k];
     s.stamp_ns = 1000000000 + static_cast<int64_t>(k) * 5000000 + 7;  // ns kept exactly
     s.position = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-    s.orientation = Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized();
+    s.orientation =
+        Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized();
     s.linear_velocity = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
     s.force = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
     s.torque = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
@@ -226,17 +228,18 @@ TEST(RobotStateCsv, RoundTripAndCorruptRows) {
   for (std::size_t k = 0; k < states.size(); ++k) {
     EXPECT_EQ(data.states[k].stamp_ns, states[k].stamp_ns);
     EXPECT_EQ(data.states[k].position, states[k].position);
-    EXPECT_NEAR((data.states[k].orientation.coeffs() - states[k].orientation.coeffs()).norm(), 0, 1e-15);
+    EXPECT_NEAR((data.states[k].orientation.coeffs() - states[k].orientation.coeffs()).norm(), 0,
+                1e-15);
     EXPECT_EQ(data.states[k].linear_velocity, states[k].linear_velocity);
     EXPECT_EQ(data.states[k].force, states[k].force);
     EXPECT_EQ(data.states[k].torque, states[k].torque);
   }
   // Corrupt: append bad rows.
   std::string text = ReadText(path);
-  text += "2000000000,1,2,3,0,0,0,1,0,0,0,0,0,0,0,0\n";           // 16 fields
-  text += "2000000001,1,2,3,0,0,0,2,0,0,0,0,0,0,0,0,0\n";         // qw: norm 2
-  text += "2000000002,1,2,3,0,0,0,1,0,0,0,inf,0,0,0,0,0\n";       // fx not finite
-  text += "2000000003,1,2,3,0,0,0,1,0,0,0,0,0,0,0,0,0\n";         // good
+  text += "2000000000,1,2,3,0,0,0,1,0,0,0,0,0,0,0,0\n";      // 16 fields
+  text += "2000000001,1,2,3,0,0,0,2,0,0,0,0,0,0,0,0,0\n";    // qw: norm 2
+  text += "2000000002,1,2,3,0,0,0,1,0,0,0,inf,0,0,0,0,0\n";  // fx not finite
+  text += "2000000003,1,2,3,0,0,0,1,0,0,0,0,0,0,0,0,0\n";    // good
   WriteText(path, text);
   const auto bad = ReadRobotStateCsv(path);
   EXPECT_EQ(bad.states.size(), states.size() + 1);

@@ -20,7 +20,7 @@ emg:
   settle_s: 0.5       # s invalid after a (re)start (low-pass settling)
   max_gap_s: 0.05     # s, a larger stamp step restarts the filters
   level:
-    low_mid_p: 0.5     # p boundary low|mid (both muscles at 25 % MVC)
+    low_mid_p: 0.3     # p boundary low|mid (both at 15 % MVC: midway between rest and 25-30 %)
     mid_high_p: 1.0    # p boundary mid|high (both at 50 % MVC)
     hysteresis_p: 0.1  # full dead-band width around each boundary
 

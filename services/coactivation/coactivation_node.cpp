@@ -46,7 +46,7 @@ bool CoactivationNodeConfig::IsValid(std::string* why) const {
   } else if (rest_from_window && !(rest_quantile > 0.0 && rest_quantile < 1.0)) {
     s << "rest.quantile = " << rest_quantile << " must be in (0, 1)";
   } else if (rest_from_window && !(rest_start_s >= 0.0 && rest_end_s >= rest_start_s + 1.0 &&
-                                     rest_end_s <= mvc_start_s)) {
+                                   rest_end_s <= mvc_start_s)) {
     // ComputeRestLevel needs >= 1 s after its skip; the rest must be known with the MVC.
     s << "rest.start_s = " << rest_start_s << " s, rest.end_s = " << rest_end_s
       << " s: need 0 <= start_s, start_s + 1 s <= end_s <= mvc.start_s = " << mvc_start_s << " s";
@@ -191,15 +191,14 @@ void CoactivationNode::Finalize() {
       }
       emg::MvcConfig rest_window;
       rest_window.skip_s = config_.rest_start_s;
-      const emg::ChannelValues floor =
-          emg::ComputeRestLevel(rest, config_.processor.envelope, rest_window,
-                                config_.rest_quantile);
+      const emg::ChannelValues floor = emg::ComputeRestLevel(rest, config_.processor.envelope,
+                                                             rest_window, config_.rest_quantile);
       c.rest_biceps = floor[static_cast<std::size_t>(b)];
       c.rest_triceps = floor[static_cast<std::size_t>(t)];
-      spdlog::info("coactivation: rest floor from {} samples ({:.3f}..{:.3f} s): biceps {:.4g} "
-                   "counts, triceps {:.4g} counts",
-                   rest.size(), config_.rest_start_s, config_.rest_end_s, c.rest_biceps,
-                   c.rest_triceps);
+      spdlog::info(
+          "coactivation: rest floor from {} samples ({:.3f}..{:.3f} s): biceps {:.4g} "
+          "counts, triceps {:.4g} counts",
+          rest.size(), config_.rest_start_s, config_.rest_end_s, c.rest_biceps, c.rest_triceps);
     }
     std::string why;
     if (!c.IsValid(&why)) throw std::runtime_error(why);

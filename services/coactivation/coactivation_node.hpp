@@ -51,10 +51,10 @@ struct CoactivationNodeConfig {
   // their settling), removed in quadrature (emg::NormaliseEnvelope) so a relaxed arm reads p = 0,
   // the calibration's p0. rest_from_window = false: emg.rest_biceps/triceps from the config.
   bool rest_from_window = true;
-  double rest_start_s = 1.0;  // s after the first EMG sample
-  double rest_end_s = 3.0;    // s after the first EMG sample, <= mvc.start_s
+  double rest_start_s = 1.0;    // s after the first EMG sample
+  double rest_end_s = 3.0;      // s after the first EMG sample, <= mvc.start_s
   double rest_quantile = 0.95;  // envelope quantile taken as the floor (emg::ComputeRestLevel)
-  int armband = 0;  // EmgSample::armband processed (0 upper arm); others ignored
+  int armband = 0;              // EmgSample::armband processed (0 upper arm); others ignored
   bool IsValid(std::string* why) const;  // names the field (YAML path) and value
 
   static emg::CoactivationConfig DefaultProcessor() {

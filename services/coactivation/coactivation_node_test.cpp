@@ -116,7 +116,10 @@ TEST(CoactivationNode, FixedMvcPublishesExactlyTheLibrarysValues) {
 }
 
 TEST(CoactivationNode, MvcWindowThenEverySampleFromTheStart) {
-  const emg::MyoRecording rec = emg::ReadMyoReadings(kFist);
+  // The session layout (rest, then MVC from 3 s): 7.txt from sample 368 is at rest for 3 s
+  // (its first fist starts at sample 968), then a fist.
+  emg::MyoRecording rec = emg::ReadMyoReadings(kFist);
+  rec.samples.erase(rec.samples.begin(), rec.samples.begin() + 368);
   const auto upper = Samples(rec, 4000, 0);  // 20 s
   CoactivationNodeConfig config;             // window mode: [3, 5] s, lead 1 s, channels 7 / 0
   ASSERT_EQ(config.mvc_mode, MvcMode::kWindow);

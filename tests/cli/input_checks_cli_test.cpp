@@ -71,11 +71,13 @@ TEST(CliInputChecks, EstimateRefusesImplausibleP_BackwardsTimeAndUnknownColumns)
     ExpectRefused(estimate(in), {in + ":3: field 'p'", std::string("p = ") + p, "[0, 10]"});
     EXPECT_FALSE(std::ifstream(output).good()) << "no output for p = " << p;
   }
-  const std::string back = EstimateInput("back.csv", header, {"0.5" + q + ",0.5", "0.2" + q + ",1"});
+  const std::string back =
+      EstimateInput("back.csv", header, {"0.5" + q + ",0.5", "0.2" + q + ",1"});
   ExpectRefused(estimate(back), {back + ":3: field 't'", "goes backwards", "0.5"});
   const std::string upper =
       EstimateInput("coc.csv", header + ",COC", {"0" + q + ",0.5,20", "0.01" + q + ",1,40"});
-  ExpectRefused(estimate(upper, "--method previous"), {upper + ":1: field 'COC'", "unknown column"});
+  ExpectRefused(estimate(upper, "--method previous"),
+                {upper + ":1: field 'COC'", "unknown column"});
   const std::string coc =
       EstimateInput("coc2.csv", header + ",coc", {"0" + q + ",0.5,20", "0.01" + q + ",1,-4"});
   ExpectRefused(estimate(coc, "--method previous"), {coc + ":3: field 'coc'", "coc = -4"});
@@ -88,9 +90,9 @@ TEST(CliInputChecks, IdentifyRefusesBandAboveNyquistAndNonPhysicalArms) {
   const Outcome good = Run(Bin("tonus") + " identify --perturbation " + pert + " --output " + imp);
   ASSERT_EQ(good.exit_code, 0) << good.err;
   std::remove(imp.c_str());
-  ExpectRefused(Bin("tonus") + " identify --perturbation " + pert + " --output " + imp +
-                    " --band-high 1000",
-                {"band_high_hz = 1000", "Nyquist"});
+  ExpectRefused(
+      Bin("tonus") + " identify --perturbation " + pert + " --output " + imp + " --band-high 1000",
+      {"band_high_hz = 1000", "Nyquist"});
   EXPECT_FALSE(std::ifstream(imp).good());
   // A non-physical result written on purpose is refused by the damping-table builder.
   const std::string bad_imp = Temp("bad_imp.yaml");
@@ -101,8 +103,7 @@ TEST(CliInputChecks, IdentifyRefusesBandAboveNyquistAndNonPhysicalArms) {
            "K_H: [600, 0, 0, 0, 300, 0, 0, 0, 400]\n";
   }
   const std::string table = Temp("table.yaml");
-  ExpectRefused(Bin("tonus") + " damping-table --output " + table + " --trial 0,0.3,0,0," +
-                    bad_imp,
+  ExpectRefused(Bin("tonus") + " damping-table --output " + table + " --trial 0,0.3,0,0," + bad_imp,
                 {bad_imp + ":4: field 'I_H'", "I_xx = -29"});
   EXPECT_FALSE(std::ifstream(table).good());
 }
