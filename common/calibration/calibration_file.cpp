@@ -92,14 +92,12 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
-    throw CalibrationError(name + ":" + std::to_string(e.mark.line + 1) +
-                           ": YAML syntax: " + e.msg);
+    throw CalibrationError(name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
   }
   const Reader r(name);
   if (!root.IsMap()) r.Fail(root, "(root)", "expected a mapping of calibration fields");
-  r.RejectUnknownKeys(root, "",
-                      {"format", "label", "source", "arm", "endpoint", "kbar_j", "c1", "c2", "p0",
-                       "trials", "fit"});
+  r.RejectUnknownKeys(root, "", {"format", "label", "source", "arm", "endpoint", "kbar_j", "c1",
+                                 "c2", "p0", "trials", "fit"});
   const std::string format = r.OptionalString(root, "format");
   if (!format.empty() && format != kFormat)
     r.Fail(root["format"], "format", "unsupported '" + format + "', expected '" + kFormat + "'");
@@ -110,9 +108,9 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
   while (!cal.source.empty() && cal.source.back() == '\n') cal.source.pop_back();  // literal block
   const YAML::Node arm = r.Require(root, "arm", "arm");
   if (!arm.IsMap()) r.Fail(arm, "arm", "expected a mapping");
-  r.RejectUnknownKeys(arm, "arm.",
-                      {"upper_arm_length", "forearm_length", "hand_length", "upper_arm_mass",
-                       "upper_arm_com", "forearm_mass", "forearm_com"});
+  r.RejectUnknownKeys(arm, "arm.", {"upper_arm_length", "forearm_length", "hand_length",
+                                    "upper_arm_mass", "upper_arm_com", "forearm_mass",
+                                    "forearm_com"});
   auto& a = cal.model.arm;
   a.upper_arm_length = r.RequireNumber(arm, "upper_arm_length", "arm.upper_arm_length");
   a.forearm_length = r.RequireNumber(arm, "forearm_length", "arm.forearm_length");
@@ -134,13 +132,13 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
 
   const YAML::Node kbar = r.Require(root, "kbar_j", "kbar_j");
   if (!kbar.IsSequence() || kbar.size() != 7)
-    r.Fail(kbar, "kbar_j",
-           "expected 7 rows, got " + std::to_string(kbar.IsSequence() ? kbar.size() : 0));
+    r.Fail(kbar, "kbar_j", "expected 7 rows, got " +
+                               std::to_string(kbar.IsSequence() ? kbar.size() : 0));
   for (std::size_t i = 0; i < 7; ++i) {
     const std::string row_name = "kbar_j[" + std::to_string(i) + "]";
     if (!kbar[i].IsSequence() || kbar[i].size() != 7)
-      r.Fail(kbar[i], row_name,
-             "expected 7 values, got " + std::to_string(kbar[i].IsSequence() ? kbar[i].size() : 0));
+      r.Fail(kbar[i], row_name, "expected 7 values, got " +
+                                    std::to_string(kbar[i].IsSequence() ? kbar[i].size() : 0));
     for (std::size_t j = 0; j < 7; ++j)
       cal.model.kbar_j(static_cast<int>(i), static_cast<int>(j)) =
           r.Number(kbar[i][j], row_name + "[" + std::to_string(j) + "]");
@@ -169,8 +167,7 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
       if (!q.IsSequence() || q.size() != 7) r.Fail(q, path + ".q", "expected 7 joint angles");
       for (std::size_t j = 0; j < 7; ++j)
         rec.q[static_cast<int>(j)] = r.Number(q[j], path + ".q[" + std::to_string(j) + "]");
-      if (t["reach_residual"])
-        rec.reach_residual = r.Number(t["reach_residual"], path + ".reach_residual");
+      if (t["reach_residual"]) rec.reach_residual = r.Number(t["reach_residual"], path + ".reach_residual");
       if (t["fit_residual"]) rec.fit_residual = r.Number(t["fit_residual"], path + ".fit_residual");
       cal.trials.push_back(rec);
     }

@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "arm/armband_model.hpp"
-#include "arm/triangle.hpp"
 #include "core/quaternion.hpp"
+#include "arm/triangle.hpp"
 #include "posture/rotation_fit.hpp"
 
 namespace tonus::posture {
@@ -240,7 +240,8 @@ CalibrationSummary PostureEstimator::Calibrate(const std::vector<ArmbandSample>&
       const RobotPose& pose = (*robot)[i];
       const double norm = Norm(pose.orientation);
       const Eigen::Vector3d p(pose.position[0], pose.position[1], pose.position[2]);
-      if (!AllFinite(pose.orientation) || !p.allFinite() || !core::IsUnitQuaternionNorm(norm)) {
+      if (!AllFinite(pose.orientation) || !p.allFinite() ||
+          !core::IsUnitQuaternionNorm(norm)) {
         std::ostringstream e;
         e << "posture calibration: robot pose " << i << " (stamp " << pose.stamp_ns
           << " ns) not finite or quaternion |q| = " << norm << " not unit within "
@@ -371,7 +372,8 @@ PostureResult PostureEstimator::Estimate(int64_t now_ns, const ArmbandSample& up
   } else {
     const Eigen::Vector3d p(robot->position[0], robot->position[1], robot->position[2]);
     const double norm = Norm(robot->orientation);
-    if (!AllFinite(robot->orientation) || !p.allFinite() || !core::IsUnitQuaternionNorm(norm)) {
+    if (!AllFinite(robot->orientation) || !p.allFinite() ||
+        !core::IsUnitQuaternionNorm(norm)) {
       flags |= kRobotPoseInvalid | kWristAtReference;
       reason.Add("robot pose not finite or |q| = %.6g not unit: wrist held at the reference", norm);
     } else if (Stale(now_ns, robot->stamp_ns, config_.max_robot_age_ns)) {

@@ -121,15 +121,14 @@ MyoCsvPaths FindMyoCsvSet(const std::string& directory, const std::string& prefi
       }
     }
     if (tags.empty())
-      throw core::InputError(
-          directory, 0, "",
-          "no Myo CSV file '" + prefix + "{emg,orientation,accelerometer,gyro}-<t>.csv'");
+      throw core::InputError(directory, 0, "", "no Myo CSV file '" + prefix +
+                                                   "{emg,orientation,accelerometer,gyro}-<t>.csv'");
     if (tags.size() > 1) {
       std::string list;
       for (const auto& t : tags) list += (list.empty() ? "" : ", ") + t;
-      throw core::InputError(
-          directory, 0, "",
-          "several Myo CSV sets with prefix '" + prefix + "' (tags " + list + "): name the tag");
+      throw core::InputError(directory, 0, "",
+                             "several Myo CSV sets with prefix '" + prefix + "' (tags " + list +
+                                 "): name the tag");
     }
   }
   MyoCsvPaths paths = MyoCsvSetPaths(directory, prefix, tag.empty() ? *tags.begin() : tag);
@@ -202,8 +201,7 @@ MyoCsvData ReadMyoCsvSet(const MyoCsvPaths& paths, const ReadOptions& options) {
       Eigen::Quaterniond q(w, x, y, z);
       const double norm = q.norm();
       if (!core::IsUnitQuaternionNorm(norm)) {
-        row.Skip("w", "quaternion norm " + core::FormatDouble(norm) +
-                          " differs from 1 by more than " +
+        row.Skip("w", "quaternion norm " + core::FormatDouble(norm) + " differs from 1 by more than " +
                           core::FormatDouble(core::kUnitQuaternionTolerance));
         continue;
       }
@@ -271,8 +269,8 @@ void WriteMyoCsvSet(const MyoCsvPaths& paths, const std::vector<EmgRecord>& emg,
   for (const auto& r : imu) {
     const std::string t = us(r.stamp_ns);
     const auto& q = r.orientation;
-    orientation +=
-        t + "," + Csv(q.x()) + "," + Csv(q.y()) + "," + Csv(q.z()) + "," + Csv(q.w()) + "\n";
+    orientation += t + "," + Csv(q.x()) + "," + Csv(q.y()) + "," + Csv(q.z()) + "," + Csv(q.w()) +
+                   "\n";
     const Eigen::Vector3d a = r.accel / kStandardGravity;
     accel += t + "," + Csv(a.x()) + "," + Csv(a.y()) + "," + Csv(a.z()) + "\n";
     const Eigen::Vector3d g = r.gyro / kRadPerDeg;

@@ -44,14 +44,14 @@ class ShutdownFlag {
 };
 
 struct ServiceFlags {
-  std::string config_path;            // --config: the service's YAML (optional: defaults)
-  int domain_id = -1;                 // --domain: overrides config/env; -1 = keep
-  std::string profiles_xml;           // --profiles: Fast DDS QoS profiles XML
-  std::string participant_profile;    // --participant-profile (default tonus_participant_shm)
+  std::string config_path;          // --config: the service's YAML (optional: defaults)
+  int domain_id = -1;               // --domain: overrides config/env; -1 = keep
+  std::string profiles_xml;         // --profiles: Fast DDS QoS profiles XML
+  std::string participant_profile;  // --participant-profile (default tonus_participant_shm)
   std::string transport = "profile";  // --transport profile|shm|udp|both
   std::string log_level = "info";     // --log-level
   std::string log_file;               // --log-file (default: stderr only)
-  bool lossless = false;              // --lossless: every endpoint on tonus_replay_lossless with
+  bool lossless = false;  // --lossless: every endpoint on tonus_replay_lossless with
                           // backpressure, for as-fast-as-possible replay without loss (spec §3)
 };
 

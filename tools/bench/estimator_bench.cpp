@@ -3,13 +3,14 @@
 // Jacobian solver and KDL's gravity (ChainDynParam) with G(q) by central differences, then the
 // same pseudo-inverse and K_C. Same postures, same run; medians of repeated batches.
 
-#include <Eigen/Cholesky>
-#include <cmath>
-#include <iostream>
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <iostream>
 #include <random>
 
 #include "stiffness/proposed_model.hpp"
@@ -24,8 +25,7 @@ constexpr double kPi = 3.14159265358979323846;
 // (distal) convention; a segment's joint turns about z of the frame before the DH step.
 KDL::Chain BuildChain(const arm::ArmParameters& a) {
   KDL::Chain chain;
-  chain.addSegment(
-      KDL::Segment(KDL::Joint(KDL::Joint::None), KDL::Frame::DH(0, -kPi / 2, 0, -kPi / 2)));
+  chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), KDL::Frame::DH(0, -kPi / 2, 0, -kPi / 2)));
   const double d[7] = {0, 0, a.upper_arm_length, 0, a.forearm_length, 0, 0};
   const double len[7] = {0, 0, 0, 0, 0, 0, a.hand_length};
   const double alpha[7] = {kPi / 2, -kPi / 2, kPi / 2, -kPi / 2, kPi / 2, -kPi / 2, kPi};
@@ -37,8 +37,8 @@ KDL::Chain BuildChain(const arm::ArmParameters& a) {
     if (i == 2 || i == 4) {
       const bool upper = i == 2;
       const double mass = upper ? a.upper_arm_mass : a.forearm_mass;
-      const double back =
-          upper ? a.upper_arm_length - a.upper_arm_com : a.forearm_length - a.forearm_com;
+      const double back = upper ? a.upper_arm_length - a.upper_arm_com
+                                : a.forearm_length - a.forearm_com;
       // Segment axis (z_{i}) expressed in frame i+1: after Rz(q) Tz(d) Rx(alpha = +90 deg) the
       // previous z axis is +y of the new frame, so the COM is at -back along +y.
       inertia = KDL::RigidBodyInertia(mass, KDL::Vector(0, -back, 0));
@@ -51,16 +51,8 @@ KDL::Chain BuildChain(const arm::ArmParameters& a) {
 
 struct KdlBaseline {
   explicit KdlBaseline(const arm::ArmParameters& arm)
-      : chain(BuildChain(arm)),
-        jac_solver(chain),
-        dyn(chain, KDL::Vector(0, 0, -arm::kGravity)),
-        fk(chain),
-        q(7),
-        qp(7),
-        qm(7),
-        gp(7),
-        gm(7),
-        jac(7) {}
+      : chain(BuildChain(arm)), jac_solver(chain), dyn(chain, KDL::Vector(0, 0, -arm::kGravity)),
+        fk(chain), q(7), qp(7), qm(7), gp(7), gm(7), jac(7) {}
 
   // tau_g(q) = -(KDL gravity compensation torque).
   void Gravity(const KDL::JntArray& x, KDL::JntArray* out) { dyn.JntToGravity(x, *out); }
@@ -82,8 +74,7 @@ struct KdlBaseline {
       g.col(k) = -(gp.data - gm.data) / (2 * h);
     }
     const Eigen::Matrix3d jjt = j * j.transpose();
-    const Eigen::Matrix<double, 7, 3> pinv =
-        j.transpose() * jjt.ldlt().solve(Eigen::Matrix3d::Identity());
+    const Eigen::Matrix<double, 7, 3> pinv = j.transpose() * jjt.ldlt().solve(Eigen::Matrix3d::Identity());
     return pinv.transpose() * (c * kbar - g) * pinv;
   }
 
