@@ -40,6 +40,9 @@ calibration:
                   # 0.5 s margin for a late start of one armband)
   min_hold_samples: 10            # per armband in the window (2.5 s at 50 Hz = 125): fewer, retry
   handle_to_palm_from_hold: true  # robot states in the hold calibrate handle_to_palm
+  max_gravity_tilt_rad: 0.035     # rad (2 deg): hold rejected when an armband's mean
+                                  # accelerometer is further from the up its orientation claims
+                                  # (tilted world frame); no accelerometer: unchecked, warned
   upper_arm: {heading_rad: 0, roll_rad: 0}  # fixed mode only: armband world heading about base
   forearm: {heading_rad: 0, roll_rad: 0}    # z and roll about the segment (synthesiser: upper
                                             # 0.6 / 0.2, forearm -0.9 / -0.3)

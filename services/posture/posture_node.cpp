@@ -101,6 +101,8 @@ bool PostureNodeConfig::IsValid(std::string* why) const {
     s << "calibration.hold_s = " << hold_s << " s must be in (0, 600]";
   else if (min_hold_samples < 1)
     s << "calibration.min_hold_samples = " << min_hold_samples << " must be >= 1";
+  else if (!(max_gravity_tilt_rad > 0.0 && max_gravity_tilt_rad < 0.5))
+    s << "calibration.max_gravity_tilt_rad = " << max_gravity_tilt_rad << " must be in (0, 0.5)";
   else if (!std::isfinite(fixed_upper.heading) || !std::isfinite(fixed_upper.roll))
     s << "calibration.upper_arm.heading_rad / roll_rad = " << fixed_upper.heading << " / "
       << fixed_upper.roll << " must be finite";
@@ -187,6 +189,55 @@ void PostureNode::FeedHold(HoldWindow* w, const msg::ImuSample& s) {
   a.stamp_ns = s.stamp_ns;
   a.orientation = s.orientation;
   w->samples.push_back(a);
+  const Eigen::Vector3d accel(s.accel[0], s.accel[1], s.accel[2]);
+  if (accel.allFinite() && accel.squaredNorm() > 0.0) {
+    w->accel_sum += accel;
+    ++w->accel_count;
+  }
+}
+
+namespace {
+// Mean orientation of a still hold: component mean after aligning signs with the first sample
+// (q ~ -q), normalised; for the spread of a hold (< a few degrees) it equals the eigenvector mean.
+Eigen::Quaterniond MeanOrientation(const std::vector<posture::ArmbandSample>& samples) {
+  Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+  const auto& o0 = samples.front().orientation;
+  const Eigen::Vector4d first(o0[0], o0[1], o0[2], o0[3]);
+  for (const auto& s : samples) {
+    const Eigen::Vector4d v(s.orientation[0], s.orientation[1], s.orientation[2],
+                            s.orientation[3]);
+    sum += v.dot(first) < 0.0 ? Eigen::Vector4d(-v) : v;
+  }
+  sum.normalize();
+  return Eigen::Quaterniond(sum[3], sum[0], sum[1], sum[2]);
+}
+}  // namespace
+
+std::string PostureNode::GravityCheck() const {
+  std::ostringstream problems, unchecked;
+  const struct {
+    const char* name;
+    const HoldWindow& w;
+  } bands[] = {{"upper-arm", upper_hold_}, {"forearm", forearm_hold_}};
+  for (const auto& b : bands) {
+    if (b.w.accel_count == 0 || b.w.samples.empty()) {
+      unchecked << (unchecked.tellp() > 0 ? ", " : "") << b.name;
+      continue;
+    }
+    const double tilt = posture::GravityTiltRad(MeanOrientation(b.w.samples),
+                                                b.w.accel_sum / b.w.accel_count);
+    if (!(tilt <= config_.max_gravity_tilt_rad))
+      problems << (problems.tellp() > 0 ? "; " : "") << b.name << " armband's world frame tilted "
+               << tilt * 180.0 / 3.14159265358979323846
+               << " deg from its accelerometer's gravity (calibration.max_gravity_tilt_rad = "
+               << config_.max_gravity_tilt_rad << " rad)";
+  }
+  if (problems.tellp() > 0) return problems.str();
+  if (unchecked.tellp() > 0)
+    spdlog::warn("posture: no accelerometer in the hold of the {} armband: world-frame tilt not "
+                 "checked",
+                 unchecked.str());
+  return "";
 }
 
 void PostureNode::TryCalibrate() {
@@ -215,12 +266,18 @@ void PostureNode::TryCalibrate() {
                                      }),
                       robot_hold_.end());
     const bool use_robot = config_.handle_to_palm_from_hold && !robot_hold_.empty();
-    try {
-      summary = estimator_.Calibrate(upper_hold_.samples, forearm_hold_.samples,
-                                     use_robot ? &robot_hold_ : nullptr);
-    } catch (const std::exception& e) {
+    const std::string tilt = GravityCheck();
+    if (!tilt.empty()) {
       summary.applied = false;
-      summary.message = e.what();
+      summary.message = tilt;
+    } else {
+      try {
+        summary = estimator_.Calibrate(upper_hold_.samples, forearm_hold_.samples,
+                                       use_robot ? &robot_hold_ : nullptr);
+      } catch (const std::exception& e) {
+        summary.applied = false;
+        summary.message = e.what();
+      }
     }
   }
   last_calibration_ = summary;
@@ -229,6 +286,10 @@ void PostureNode::TryCalibrate() {
     calibrated_from_ns_ = window_end;
     spdlog::info("posture: calibration applied (window from {} ns): {}", upper_hold_.start_ns,
                  summary.message);
+    // One horizontal reference cannot tell a band worn the other way round (docs/posture.md).
+    spdlog::warn(
+        "posture: calibration from the q_init hold only: a band worn the other way round or off "
+        "the segment axis is not excluded (no second reference posture; docs/posture.md)");
   } else {
     spdlog::warn(
         "posture: calibration rejected (window from {} ns): {}; postures stay invalid, "
@@ -240,6 +301,8 @@ void PostureNode::TryCalibrate() {
   for (HoldWindow* w : {&upper_hold_, &forearm_hold_}) {
     w->started = w->complete = false;
     w->samples.clear();
+    w->accel_sum.setZero();
+    w->accel_count = 0;
   }
   if (summary.applied) robot_hold_.clear();
 }
@@ -499,6 +562,7 @@ PostureNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Number("calibration.hold_s", &c.hold_s);
   r.Integer("calibration.min_hold_samples", &c.min_hold_samples);
   r.Bool("calibration.handle_to_palm_from_hold", &c.handle_to_palm_from_hold);
+  r.Number("calibration.max_gravity_tilt_rad", &c.max_gravity_tilt_rad);
   r.Number("calibration.upper_arm.heading_rad", &c.fixed_upper.heading);
   r.Number("calibration.upper_arm.roll_rad", &c.fixed_upper.roll);
   r.Number("calibration.forearm.heading_rad", &c.fixed_forearm.heading);

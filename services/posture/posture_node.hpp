@@ -42,6 +42,7 @@
 #include "config/yaml_config.hpp"
 #include "dds/transport.hpp"
 #include "messages/messages.hpp"
+#include "posture/calibration.hpp"
 #include "posture/estimator.hpp"
 #include "services/common/service.hpp"
 
@@ -56,6 +57,10 @@ struct PostureNodeConfig {
   double hold_s = 2.5;  // s of each armband's samples from its first one (synthesiser: 3 s hold)
   int min_hold_samples = 10;  // per armband in a window (2.5 s at 50 Hz = 125); fewer: retry
   bool handle_to_palm_from_hold = true;       // robot states in the hold calibrate handle_to_palm
+  // rad (2 deg): a hold whose mean accelerometer reading (gravity, sensor frame) is further than
+  // this from the up its mean orientation claims (posture::GravityTiltRad) is rejected: the
+  // armband's world frame is tilted. Samples without accelerometer (all 0) leave it unchecked.
+  double max_gravity_tilt_rad = 0.035;
   posture::ArmbandCalibration fixed_upper;    // fixed mode: heading, roll [rad] (rest unused)
   posture::ArmbandCalibration fixed_forearm;  // fixed mode: heading, roll [rad]
   double imu_rate_hz = 50.0;      // Hz, nominal per armband (sizes the hold buffers only)
@@ -107,6 +112,8 @@ class PostureNode {
     bool complete = false;
     int64_t start_ns = 0;
     std::vector<posture::ArmbandSample> samples;  // reserved at construction
+    Eigen::Vector3d accel_sum = Eigen::Vector3d::Zero();  // m/s^2, sensor frame, over samples
+    int accel_count = 0;                                  // samples with an accelerometer reading
   };
   template <class T, std::size_t N>
   struct Ring {  // newest N items in arrival order; no allocation
@@ -128,6 +135,9 @@ class PostureNode {
   void OnRobot(const msg::RobotState& s);
   void FeedHold(HoldWindow* w, const msg::ImuSample& s);
   void TryCalibrate();
+  // "" when both holds' accelerometer agrees with their orientation within max_gravity_tilt_rad
+  // (or a band has no accelerometer: warned, unchecked); else the problem with the values.
+  std::string GravityCheck() const;
   struct Pending {
     msg::ImuSample sample;
     int64_t arrived_steady_ns = 0;  // live wall-time limit only

@@ -35,6 +35,9 @@ struct World {
 struct Tick {
   arm::JointVector q;                                               // the posture at this IMU tick
   Eigen::Quaterniond upper_extra = Eigen::Quaterniond::Identity();  // mounting error
+  // Error of the upper armband's world frame (its fusion's "up" not up): applied to the reported
+  // orientation only; the accelerometer keeps measuring the true gravity.
+  Eigen::Quaterniond upper_world_tilt = Eigen::Quaterniond::Identity();
 };
 
 struct Harness {
@@ -65,9 +68,16 @@ struct Harness {
     s.stamp_ns = s.source_stamp_ns = stamp;
     s.armband = segment == arm::Segment::kUpperArm ? 0 : 1;
     s.seq = seq++;
-    s.orientation = a.orientation;
+    // At rest the accelerometer measures +g along the true up, in the sensor frame.
+    const Eigen::Quaterniond q_true(a.orientation[3], a.orientation[0], a.orientation[1],
+                                    a.orientation[2]);
+    const Eigen::Vector3d accel = 9.81 * (q_true.conjugate() * Eigen::Vector3d::UnitZ());
+    s.accel = {accel.x(), accel.y(), accel.z()};
+    const Eigen::Quaterniond reported = world_tilt * q_true;
+    s.orientation = {reported.x(), reported.y(), reported.z(), reported.w()};
     return s;
   }
+  Eigen::Quaterniond world_tilt = Eigen::Quaterniond::Identity();  // set per tick by Feed
   // One IMU tick per entry: robot states (the same posture) at 200 Hz up to the tick, then the
   // two armbands (upper first unless forearm_first); the node runs every `every` ticks.
   void Feed(const std::vector<Tick>& ticks, std::size_t first_tick, bool forearm_first,
@@ -88,7 +98,9 @@ struct Harness {
           robot->Publish(r);
         }
       }
+      world_tilt = ticks[k].upper_world_tilt;
       const msg::ImuSample u = Imu(frames, arm::Segment::kUpperArm, t, ticks[k].upper_extra);
+      world_tilt = Eigen::Quaterniond::Identity();
       const msg::ImuSample f = Imu(frames, arm::Segment::kForearm, t);
       if (forearm_first && with_forearm) imu->Publish(f);
       imu->Publish(u);
@@ -209,6 +221,39 @@ TEST(PostureNode, RejectedHoldIsRetriedOnTheNextWindow) {
     ASSERT_TRUE(h.got[k].valid) << k;
     ExpectReproduces(h.got[k], h.world.arm, k < 275 ? q_init : moves[k - 275].q, 1e-6);
   }
+}
+
+// A 5 deg tilt of the upper armband's world frame fits the q_init hold within the 5 deg residual
+// limit, but its accelerometer disagrees with its orientation by 5 deg: rejected (issue 13),
+// and the next, untilted window calibrates.
+TEST(PostureNode, HoldWithATiltedWorldFrameIsRejectedByGravity) {
+  PostureNodeConfig config;
+  Harness h(config);
+  const arm::JointVector q_init = arm::InitialConfiguration();
+  std::vector<Tick> tilted = Hold(125, q_init);
+  for (auto& t : tilted)
+    t.upper_world_tilt =
+        Eigen::Quaterniond(Eigen::AngleAxisd(5.0 * kDeg, Eigen::Vector3d(1, 1, 0).normalized()));
+  h.Feed(tilted, 0, false, true);
+  EXPECT_EQ(h.node->counters().calibration_attempts, 0u);  // window not closed yet
+  h.Feed(Hold(150, q_init), 125, false, true);
+  h.Flush();
+  EXPECT_EQ(h.node->counters().calibration_attempts, 2u);
+  EXPECT_EQ(h.node->counters().calibrations_applied, 1u);
+  for (std::size_t k = 0; k < 251; ++k) ASSERT_FALSE(h.got[k].valid) << k;
+  for (std::size_t k = 251; k < h.got.size(); ++k) {
+    ASSERT_TRUE(h.got[k].valid) << k;
+    ExpectReproduces(h.got[k], h.world.arm, q_init, 1e-6);
+  }
+  // Control: with the gravity check opened up the tilted hold passes the residual check alone.
+  PostureNodeConfig lax = config;
+  lax.max_gravity_tilt_rad = 0.49;
+  Harness control(lax);
+  control.Feed(tilted, 0, false, true);
+  control.Feed(Hold(150, q_init), 125, false, true);
+  control.Flush();
+  EXPECT_EQ(control.node->counters().calibration_attempts, 1u);
+  EXPECT_EQ(control.node->counters().calibrations_applied, 1u);
 }
 
 TEST(PostureNode, FixedCalibrationAndMissingInputs) {
@@ -388,6 +433,7 @@ TEST(PostureServiceConfig, ShippedFileIsTheDefaults) {
   EXPECT_EQ(c.calibration_mode, d.calibration_mode);
   EXPECT_EQ(c.hold_s, d.hold_s);
   EXPECT_EQ(c.min_hold_samples, d.min_hold_samples);
+  EXPECT_EQ(c.max_gravity_tilt_rad, d.max_gravity_tilt_rad);
   EXPECT_EQ(c.handle_to_palm_from_hold, d.handle_to_palm_from_hold);
   EXPECT_EQ(c.fixed_upper.heading, d.fixed_upper.heading);
   EXPECT_EQ(c.fixed_forearm.roll, d.fixed_forearm.roll);
