@@ -78,6 +78,8 @@ TEST(EmgLevelClassifier, HysteresisBoundsAreExact) {
 
 int CountTransitions(double hysteresis, double centre, double noise, std::uint64_t seed) {
   LevelConfig config;
+  config.low_mid_p = 0.5;  // the boundaries the centres below are placed on
+  config.mid_high_p = 1.0;
   config.hysteresis_p = hysteresis;
   LevelClassifier c(config);
   std::mt19937_64 rng(seed);
@@ -138,8 +140,8 @@ TEST(EmgCoactivationConfig, IsValidNamesFieldAndValue) {
   c.level.hysteresis_p = 0.6;
   expect_invalid(c, "emg.level.hysteresis_p = 0.6");
   c = {};
-  c.level.mid_high_p = 0.4;
-  expect_invalid(c, "emg.level.mid_high_p = 0.4");
+  c.level.mid_high_p = 0.25;  // below low_mid_p = 0.3
+  expect_invalid(c, "emg.level.mid_high_p = 0.25");
 }
 
 CoactivationConfig FastConfig(int window) {

@@ -177,7 +177,7 @@ struct ScaledRun {
   ChannelValues mvc;
 };
 
-// Calibrates (MVC of every channel over the whole file) and runs the processor, all in double.
+// Calibrates (MVC of every channel over its gesture samples) and runs the processor, in double.
 ScaledRun RunScaled(const MyoRecording& rec, double scale, bool round_to_int8) {
   std::vector<ChannelValues> samples(rec.samples.size());
   for (std::size_t i = 0; i < rec.samples.size(); ++i)
@@ -189,7 +189,17 @@ ScaledRun RunScaled(const MyoRecording& rec, double scale, bool round_to_int8) {
   CoactivationConfig config;
   config.biceps_channel = 7;  // the fist file's two most active channels
   config.triceps_channel = 0;
-  run.mvc = ComputeMvc(samples, config.envelope);
+  // MVC = the mean envelope over the contraction (emg/calibration.hpp: a recording that is not
+  // all contraction is cut to it first): here the gesture-labelled samples, filtered in place.
+  const std::vector<ChannelValues> env = ComputeEnvelopes(samples, config.envelope);
+  std::size_t active = 0;
+  run.mvc = {};
+  for (std::size_t i = 0; i < env.size(); ++i) {
+    if (rec.labels[i] == 0) continue;
+    ++active;
+    for (std::size_t c = 0; c < kMyoChannels; ++c) run.mvc[c] += env[i][c];
+  }
+  for (double& v : run.mvc) v /= static_cast<double>(active);
   config.mvc_biceps = run.mvc[7];
   config.mvc_triceps = run.mvc[0];
   CoactivationProcessor proc(config);
