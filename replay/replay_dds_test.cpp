@@ -339,11 +339,11 @@ TEST_F(ReplayDds, UnopenableRecordingAndMissingSubscribersFail) {
                Path("lonely.out"), Path("lonely.err"));
   EXPECT_EQ(lonely.Wait(20s), 1);
   EXPECT_NE(lonely.err().find("rt/tonus/myo/emg 0"), std::string::npos) << lonely.err();
-  // Bad config value: exit 1 naming the field.
+  // Bad flag value: refused at parse time (usage error, exit 2) naming the value and bound.
   Child speed(Concat(ReplayArgs(78, session_), {"--speed", "-1"}), Path("speed.out"),
               Path("speed.err"));
-  EXPECT_EQ(speed.Wait(20s), 1);
-  EXPECT_NE(speed.err().find("speed = -1"), std::string::npos) << speed.err();
+  EXPECT_EQ(speed.Wait(20s), 2);
+  EXPECT_NE(speed.err().find("-1 must be > 0"), std::string::npos) << speed.err();
 }
 
 TEST_F(ReplayDds, RecordStopsOnSigtermAndWritesMetadata) {

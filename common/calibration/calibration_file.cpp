@@ -96,8 +96,6 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
   }
   const Reader r(name);
   if (!root.IsMap()) r.Fail(root, "(root)", "expected a mapping of calibration fields");
-  r.RejectUnknownKeys(root, "", {"format", "label", "source", "arm", "endpoint", "kbar_j", "c1",
-                                 "c2", "p0", "trials", "fit"});
   const std::string format = r.OptionalString(root, "format");
   if (!format.empty() && format != kFormat)
     r.Fail(root["format"], "format", "unsupported '" + format + "', expected '" + kFormat + "'");
@@ -108,9 +106,6 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
   while (!cal.source.empty() && cal.source.back() == '\n') cal.source.pop_back();  // literal block
   const YAML::Node arm = r.Require(root, "arm", "arm");
   if (!arm.IsMap()) r.Fail(arm, "arm", "expected a mapping");
-  r.RejectUnknownKeys(arm, "arm.", {"upper_arm_length", "forearm_length", "hand_length",
-                                    "upper_arm_mass", "upper_arm_com", "forearm_mass",
-                                    "forearm_com"});
   auto& a = cal.model.arm;
   a.upper_arm_length = r.RequireNumber(arm, "upper_arm_length", "arm.upper_arm_length");
   a.forearm_length = r.RequireNumber(arm, "forearm_length", "arm.forearm_length");
@@ -119,6 +114,10 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
   a.upper_arm_com = r.RequireNumber(arm, "upper_arm_com", "arm.upper_arm_com");
   a.forearm_mass = r.RequireNumber(arm, "forearm_mass", "arm.forearm_mass");
   a.forearm_com = r.RequireNumber(arm, "forearm_com", "arm.forearm_com");
+  // After the required keys, so a misspelt one reads "missing"; any other key is refused.
+  r.RejectUnknownKeys(arm, "arm.", {"upper_arm_length", "forearm_length", "hand_length",
+                                    "upper_arm_mass", "upper_arm_com", "forearm_mass",
+                                    "forearm_com"});
   std::string why;
   if (!a.IsValid(&why)) r.Fail(arm, why.substr(0, why.find(' ')), why);
 
@@ -172,6 +171,8 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
       cal.trials.push_back(rec);
     }
   }
+  r.RejectUnknownKeys(root, "", {"format", "label", "source", "arm", "endpoint", "kbar_j", "c1",
+                                 "c2", "p0", "trials", "fit"});
   if (const YAML::Node fit = root["fit"]) {
     YAML::Emitter out;
     out << fit;

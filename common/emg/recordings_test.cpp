@@ -252,9 +252,10 @@ TEST(EmgRecordings, NormalisedOutputIsScaleInvariant) {
     if (r.valid) max_p = std::max(max_p, r.p);
   std::printf("x0.5 rounded to int8: max |dE| %.4f, max |dp| %.4f, rms dp %.4f (max p %.2f)\n",
               d.max_envelope, d.max_p, d.rms_p, max_p);
-  // Tolerances ~1.5x the measured 0.032 / 0.019, i.e. a few % of the p range.
-  EXPECT_LT(d.max_p, 0.05);
-  EXPECT_LT(d.rms_p, 0.03);
+  // Tolerances relative to the p range (the MVC, now the mean envelope of the gestures, sets
+  // its scale): measured max |dp| 2.3 % and RMS 0.64 % of max p; limits 3 % and 1 %.
+  EXPECT_LT(d.max_p, 0.03 * max_p);
+  EXPECT_LT(d.rms_p, 0.01 * max_p);
   // Control: without re-calibrating the MVC, halving the signal halves p (so the test can fail).
   ScaledRun uncalibrated = RunScaled(rec, 0.5, false);
   {

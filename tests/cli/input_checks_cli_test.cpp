@@ -26,7 +26,7 @@ struct Outcome {
   std::string err;  // stderr + stdout
 };
 
-Outcome Run(const std::string& command) {
+Outcome RunCommand(const std::string& command) {
   const std::string log = Temp("run.log");
   const int status = std::system((command + " >" + log + " 2>&1").c_str());
   std::ifstream in(log);
@@ -36,7 +36,7 @@ Outcome Run(const std::string& command) {
 }
 
 void ExpectRefused(const std::string& command, const std::vector<std::string>& mentions) {
-  const Outcome o = Run(command);
+  const Outcome o = RunCommand(command);
   EXPECT_NE(o.exit_code, 0) << command << "\n" << o.err;
   for (const auto& m : mentions)
     EXPECT_NE(o.err.find(m), std::string::npos) << command << ": expected '" << m << "' in\n"
@@ -63,7 +63,7 @@ TEST(CliInputChecks, EstimateRefusesImplausibleP_BackwardsTimeAndUnknownColumns)
            " --output " + output + " " + extra;
   };
   const std::string good = EstimateInput("good.csv", header, {"0" + q + ",0.5", "0.01" + q + ",2"});
-  ASSERT_EQ(Run(estimate(good)).exit_code, 0) << Run(estimate(good)).err;
+  ASSERT_EQ(RunCommand(estimate(good)).exit_code, 0) << RunCommand(estimate(good)).err;
   std::remove(output.c_str());
 
   for (const char* p : {"9999", "-3"}) {
@@ -86,8 +86,8 @@ TEST(CliInputChecks, EstimateRefusesImplausibleP_BackwardsTimeAndUnknownColumns)
 
 TEST(CliInputChecks, IdentifyRefusesBandAboveNyquistAndNonPhysicalArms) {
   const std::string pert = Temp("pert.csv"), imp = Temp("imp.yaml");
-  ASSERT_EQ(Run(Bin("tonus") + " perturb --output " + pert + " --duration 60").exit_code, 0);
-  const Outcome good = Run(Bin("tonus") + " identify --perturbation " + pert + " --output " + imp);
+  ASSERT_EQ(RunCommand(Bin("tonus") + " perturb --output " + pert + " --duration 60").exit_code, 0);
+  const Outcome good = RunCommand(Bin("tonus") + " identify --perturbation " + pert + " --output " + imp);
   ASSERT_EQ(good.exit_code, 0) << good.err;
   std::remove(imp.c_str());
   ExpectRefused(
@@ -139,7 +139,7 @@ TEST(CliInputChecks, UnknownKeysInCalibrationAndArmFilesAreRefused) {
   std::string yaml = text.str();
   const std::size_t c1 = yaml.find("\nc1:");
   ASSERT_NE(c1, std::string::npos);
-  yaml.replace(c1, 4, "\nc_1:");
+  yaml.insert(c1 + 1, "c_1: 0.5\n");  // a misspelt extra key (the real c1 stays)
   const std::string cal = Temp("cal_unknown.yaml"), in_csv = Temp("cal_in.csv");
   std::ofstream(cal) << yaml;
   std::ofstream(in_csv) << "t,q1,q2,q3,q4,q5,q6,q7,p\n0,0.3,0.4,1.2,-1.4,-1.5,1.5,0,0.5\n";
