@@ -87,7 +87,8 @@ TEST(CliInputChecks, EstimateRefusesImplausibleP_BackwardsTimeAndUnknownColumns)
 TEST(CliInputChecks, IdentifyRefusesBandAboveNyquistAndNonPhysicalArms) {
   const std::string pert = Temp("pert.csv"), imp = Temp("imp.yaml");
   ASSERT_EQ(RunCommand(Bin("tonus") + " perturb --output " + pert + " --duration 60").exit_code, 0);
-  const Outcome good = RunCommand(Bin("tonus") + " identify --perturbation " + pert + " --output " + imp);
+  const Outcome good =
+      RunCommand(Bin("tonus") + " identify --perturbation " + pert + " --output " + imp);
   ASSERT_EQ(good.exit_code, 0) << good.err;
   std::remove(imp.c_str());
   ExpectRefused(
