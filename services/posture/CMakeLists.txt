@@ -5,7 +5,7 @@ target_compile_options(tonus_posture_node PRIVATE ${TONUS_WARNINGS})
 target_link_libraries(tonus_posture_node PUBLIC tonus_posture tonus_dds tonus_service
   spdlog::spdlog)
 
-tonus_service_executable(NAME posture SOURCES main.cpp DEPS tonus_posture_node)
+tonus_service_executable(NAME posture SOURCES main.cpp DEPS tonus_posture_node tonus_calibration)
 
 tonus_test(NAME posture_node_test SOURCES posture_node_test.cpp DEPS tonus_posture_node tonus_dds)
 

@@ -169,6 +169,28 @@ TEST(CliInputChecks, PostureConfigRefusesAThreeMetreUpperArm) {
                 {"arm.upper_arm_length = 3", "[0.15, 0.5] m"});
 }
 
+// An arm in the human range but not the calibration's: refused with --calibration.
+TEST(CliInputChecks, PostureArmMustBeTheCalibrations) {
+  std::ifstream in(Source("deploy/config/posture.yaml"));
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  const std::size_t at = yaml.find("upper_arm_length: 0.304");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, std::string("upper_arm_length: 0.304").size(), "upper_arm_length: 0.354");
+  const std::string config = Temp("posture_other_arm.yaml");
+  std::ofstream(config) << yaml;
+  ExpectRefused(
+      Bin("tonus-posture") + " --domain 231 --config " + config + " --calibration " + kCalibration,
+      {"arm.upper_arm_length = 0.354", "differs from the calibration's 0.304", kCalibration});
+  // Control: the shipped pair agrees, so the service starts and runs until SIGINT (exit 0).
+  const Outcome shipped = RunCommand(
+      "timeout --preserve-status -s INT 2 " + Bin("tonus-posture") + " --domain 231 --config " +
+      Source("deploy/config/posture.yaml") + " --calibration " + kCalibration);
+  EXPECT_EQ(shipped.exit_code, 0) << shipped.err;
+  EXPECT_EQ(shipped.err.find("differs"), std::string::npos) << shipped.err;
+}
+
 TEST(CliInputChecks, SentinelValuesGivenExplicitlyAreRefused) {
   ExpectRefused(Bin("tonus-posture") + " --domain -1", {"--domain", "-1", "0..232"});
   ExpectRefused(Bin("tonus-posture") + " --domain 300", {"300", "0..232"});
