@@ -2,7 +2,8 @@
 # Every field is optional; the values here are the defaults. Unknown keys are errors.
 
 # Segment lengths etc. of the arm model (spec §2.2, the thesis subject: 1.635 m, 59 kg). Must be
-# the arm of the calibration the stiffness service uses (deploy/config/calibration.yaml `arm:`).
+# the arm of the calibration the stiffness service uses (deploy/config/calibration.yaml `arm:`;
+# checked at start by tonus-posture --calibration, which tonus-pipeline passes).
 arm:
   upper_arm_length: 0.30410999999999999  # m, shoulder -> elbow
   forearm_length: 0.23870999999999998    # m, elbow -> wrist

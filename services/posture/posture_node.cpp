@@ -84,7 +84,7 @@ bool PostureNodeConfig::IsValid(std::string* why) const {
   std::ostringstream s;
   // Human segment lengths (adult range, generous: stature 1.1-2.4 m at spec §2.2's ratios): a
   // 3 m upper arm is a unit slip (mm, cm) that would put every elbow and wrist off silently.
-  // (That they equal the calibration's arm is not checked here: deploy/config/posture.yaml.)
+  // That they equal the calibration's arm: tonus-posture --calibration (services/posture/main.cpp).
   const struct {
     const char* name;
     double value, low, high;  // m
