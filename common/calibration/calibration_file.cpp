@@ -2,9 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "core/csv.hpp"
 #include "core/text_file.hpp"
@@ -49,6 +51,18 @@ class Reader {
   double RequireNumber(const YAML::Node& parent, const std::string& key,
                        const std::string& path) const {
     return Number(Require(parent, key, path), path);
+  }
+
+  // A misspelt key ("c_1", "upper_arm_lenght") would otherwise be ignored silently.
+  void RejectUnknownKeys(const YAML::Node& map, const std::string& prefix,
+                         const std::vector<std::string>& known) const {
+    for (const auto& kv : map) {
+      const std::string key = kv.first.Scalar();
+      if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      Fail(kv.first, prefix + key, "unknown key (known: " + list + ")");
+    }
   }
 
   std::string OptionalString(const YAML::Node& parent, const std::string& key) const {
@@ -101,6 +115,10 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
   a.upper_arm_com = r.RequireNumber(arm, "upper_arm_com", "arm.upper_arm_com");
   a.forearm_mass = r.RequireNumber(arm, "forearm_mass", "arm.forearm_mass");
   a.forearm_com = r.RequireNumber(arm, "forearm_com", "arm.forearm_com");
+  // After the required keys, so a misspelt one reads "missing"; any other key is refused.
+  r.RejectUnknownKeys(arm, "arm.", {"upper_arm_length", "forearm_length", "hand_length",
+                                    "upper_arm_mass", "upper_arm_com", "forearm_mass",
+                                    "forearm_com"});
   std::string why;
   if (!a.IsValid(&why)) r.Fail(arm, why.substr(0, why.find(' ')), why);
 
@@ -138,6 +156,9 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
     for (std::size_t k = 0; k < trials.size(); ++k) {
       const std::string path = "trials[" + std::to_string(k) + "]";
       const YAML::Node t = trials[k];
+      if (t.IsMap())
+        r.RejectUnknownKeys(t, path + ".",
+                            {"posture", "level", "p", "q", "reach_residual", "fit_residual"});
       TrialRecord rec;
       rec.posture = static_cast<int>(r.RequireNumber(t, "posture", path + ".posture"));
       rec.level = r.RequireNumber(t, "level", path + ".level");
@@ -151,6 +172,8 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
       cal.trials.push_back(rec);
     }
   }
+  r.RejectUnknownKeys(root, "", {"format", "label", "source", "arm", "endpoint", "kbar_j", "c1",
+                                 "c2", "p0", "trials", "fit"});
   if (const YAML::Node fit = root["fit"]) {
     YAML::Emitter out;
     out << fit;

@@ -60,7 +60,9 @@ TEST(EmgCoactivationWindow, SlidingSumMatchesHandComputation) {
 }
 
 TEST(EmgLevelClassifier, HysteresisBoundsAreExact) {
-  LevelConfig config;  // 0.5, 1.0, band 0.1
+  LevelConfig config;  // band 0.1
+  config.low_mid_p = 0.5;
+  config.mid_high_p = 1.0;
   LevelClassifier c(config);
   EXPECT_EQ(c.Update(0.52), ActivationLevel::kMid);  // first call: no hysteresis
   c.Reset();
@@ -76,6 +78,8 @@ TEST(EmgLevelClassifier, HysteresisBoundsAreExact) {
 
 int CountTransitions(double hysteresis, double centre, double noise, std::uint64_t seed) {
   LevelConfig config;
+  config.low_mid_p = 0.5;  // the boundaries the centres below are placed on
+  config.mid_high_p = 1.0;
   config.hysteresis_p = hysteresis;
   LevelClassifier c(config);
   std::mt19937_64 rng(seed);
@@ -136,8 +140,8 @@ TEST(EmgCoactivationConfig, IsValidNamesFieldAndValue) {
   c.level.hysteresis_p = 0.6;
   expect_invalid(c, "emg.level.hysteresis_p = 0.6");
   c = {};
-  c.level.mid_high_p = 0.4;
-  expect_invalid(c, "emg.level.mid_high_p = 0.4");
+  c.level.mid_high_p = 0.25;  // below low_mid_p = 0.3
+  expect_invalid(c, "emg.level.mid_high_p = 0.25");
 }
 
 CoactivationConfig FastConfig(int window) {

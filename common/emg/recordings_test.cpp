@@ -177,7 +177,7 @@ struct ScaledRun {
   ChannelValues mvc;
 };
 
-// Calibrates (MVC of every channel over the whole file) and runs the processor, all in double.
+// Calibrates (MVC of every channel over its gesture samples) and runs the processor, in double.
 ScaledRun RunScaled(const MyoRecording& rec, double scale, bool round_to_int8) {
   std::vector<ChannelValues> samples(rec.samples.size());
   for (std::size_t i = 0; i < rec.samples.size(); ++i)
@@ -189,7 +189,17 @@ ScaledRun RunScaled(const MyoRecording& rec, double scale, bool round_to_int8) {
   CoactivationConfig config;
   config.biceps_channel = 7;  // the fist file's two most active channels
   config.triceps_channel = 0;
-  run.mvc = ComputeMvc(samples, config.envelope);
+  // MVC = the mean envelope over the contraction (emg/calibration.hpp: a recording that is not
+  // all contraction is cut to it first): here the gesture-labelled samples, filtered in place.
+  const std::vector<ChannelValues> env = ComputeEnvelopes(samples, config.envelope);
+  std::size_t active = 0;
+  run.mvc = {};
+  for (std::size_t i = 0; i < env.size(); ++i) {
+    if (rec.labels[i] == 0) continue;
+    ++active;
+    for (std::size_t c = 0; c < kMyoChannels; ++c) run.mvc[c] += env[i][c];
+  }
+  for (double& v : run.mvc) v /= static_cast<double>(active);
   config.mvc_biceps = run.mvc[7];
   config.mvc_triceps = run.mvc[0];
   CoactivationProcessor proc(config);
@@ -242,9 +252,10 @@ TEST(EmgRecordings, NormalisedOutputIsScaleInvariant) {
     if (r.valid) max_p = std::max(max_p, r.p);
   std::printf("x0.5 rounded to int8: max |dE| %.4f, max |dp| %.4f, rms dp %.4f (max p %.2f)\n",
               d.max_envelope, d.max_p, d.rms_p, max_p);
-  // Tolerances ~1.5x the measured 0.032 / 0.019, i.e. a few % of the p range.
-  EXPECT_LT(d.max_p, 0.05);
-  EXPECT_LT(d.rms_p, 0.03);
+  // Tolerances relative to the p range (the MVC, now the mean envelope of the gestures, sets
+  // its scale): measured max |dp| 2.3 % and RMS 0.64 % of max p; limits 3 % and 1 %.
+  EXPECT_LT(d.max_p, 0.03 * max_p);
+  EXPECT_LT(d.rms_p, 0.01 * max_p);
   // Control: without re-calibrating the MVC, halving the signal halves p (so the test can fail).
   ScaledRun uncalibrated = RunScaled(rec, 0.5, false);
   {

@@ -2,7 +2,8 @@
 # Every field is optional; the values here are the defaults. Unknown keys are errors.
 
 # Segment lengths etc. of the arm model (spec §2.2, the thesis subject: 1.635 m, 59 kg). Must be
-# the arm of the calibration the stiffness service uses (deploy/config/calibration.yaml `arm:`).
+# the arm of the calibration the stiffness service uses (deploy/config/calibration.yaml `arm:`;
+# checked at start by tonus-posture --calibration, which tonus-pipeline passes).
 arm:
   upper_arm_length: 0.30410999999999999  # m, shoulder -> elbow
   forearm_length: 0.23870999999999998    # m, elbow -> wrist
@@ -21,7 +22,6 @@ posture:
   max_imu_age_ns: 100000000    # ns, armband sample older than this (vs the upper stamp): stale,
                                # posture invalid (5 periods of the 50 Hz IMU)
   max_robot_age_ns: 100000000  # ns, older robot state: wrist held at the reference (flagged)
-  unit_norm_tolerance: 0.001   # | |q| - 1 | allowed on input quaternions (spec §2.4)
   max_wrist_residual_rad: 0.26         # rad (15 deg), wrist IK misfit above: flagged (not sent)
   max_calibration_residual_rad: 0.087  # rad (5 deg), calibration rejected above (armband tilted
                                        # on the segment or the arm not at the reference)
@@ -41,6 +41,9 @@ calibration:
                   # 0.5 s margin for a late start of one armband)
   min_hold_samples: 10            # per armband in the window (2.5 s at 50 Hz = 125): fewer, retry
   handle_to_palm_from_hold: true  # robot states in the hold calibrate handle_to_palm
+  max_gravity_tilt_rad: 0.035     # rad (2 deg): hold rejected when an armband's mean
+                                  # accelerometer is further from the up its orientation claims
+                                  # (tilted world frame); no accelerometer: unchecked, warned
   upper_arm: {heading_rad: 0, roll_rad: 0}  # fixed mode only: armband world heading about base
   forearm: {heading_rad: 0, roll_rad: 0}    # z and roll about the segment (synthesiser: upper
                                             # 0.6 / 0.2, forearm -0.9 / -0.3)

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -115,7 +116,10 @@ TEST(CoactivationNode, FixedMvcPublishesExactlyTheLibrarysValues) {
 }
 
 TEST(CoactivationNode, MvcWindowThenEverySampleFromTheStart) {
-  const emg::MyoRecording rec = emg::ReadMyoReadings(kFist);
+  // The session layout (rest, then MVC from 3 s): 7.txt from sample 368 is at rest for 3 s
+  // (its first fist starts at sample 968), then a fist.
+  emg::MyoRecording rec = emg::ReadMyoReadings(kFist);
+  rec.samples.erase(rec.samples.begin(), rec.samples.begin() + 368);
   const auto upper = Samples(rec, 4000, 0);  // 20 s
   CoactivationNodeConfig config;             // window mode: [3, 5] s, lead 1 s, channels 7 / 0
   ASSERT_EQ(config.mvc_mode, MvcMode::kWindow);
@@ -127,20 +131,36 @@ TEST(CoactivationNode, MvcWindowThenEverySampleFromTheStart) {
   h.Feed(std::vector<msg::EmgSample>(upper.begin() + 1000, upper.end()), {}, 50);
   ASSERT_TRUE(h.node->mvc_known());
 
-  // Independent MVC: samples at 2.0 <= t < 5.0 s (indices 400..999), first 1 s skipped.
+  // Independent MVC: samples at 2.0 <= t < 5.0 s (indices 400..999), the first 1 s (lead) and
+  // the 0.25 s edge skipped.
   std::vector<emg::RawEmgSample> window(rec.samples.begin() + 400, rec.samples.begin() + 1000);
   emg::MvcConfig mvc;
-  mvc.skip_s = 1.0;
-  mvc.quantile = 0.5;  // the service's default (not the library's 0.99)
-  ASSERT_EQ(config.mvc_quantile, 0.5);
+  ASSERT_EQ(config.mvc_edge_s, 0.25);
+  mvc.skip_s = 1.25;
   const emg::ChannelValues expected = emg::ComputeMvc(window, config.processor.envelope, mvc);
   EXPECT_EQ(h.node->mvc_biceps(), expected[7]);
   EXPECT_EQ(h.node->mvc_triceps(), expected[0]);
   EXPECT_NE(expected[7], expected[0]);
+  // Independent rest floor: 0.95 quantile (rank floor(0.95 * 399) of the sorted values) of the
+  // envelope over 1.0 <= t < 3.0 s, filtered from sample 0.
+  ASSERT_TRUE(config.rest_from_window);
+  ASSERT_EQ(config.rest_quantile, 0.95);
+  const std::vector<emg::RawEmgSample> head(rec.samples.begin(), rec.samples.begin() + 600);
+  const auto envelopes = emg::ComputeEnvelopes(head, config.processor.envelope);
+  std::vector<double> col_b, col_t;
+  for (std::size_t i = 200; i < 600; ++i) {
+    col_b.push_back(envelopes[i][7]);
+    col_t.push_back(envelopes[i][0]);
+  }
+  std::sort(col_b.begin(), col_b.end());
+  std::sort(col_t.begin(), col_t.end());
+  const double rest_b = std::max(0.0, col_b[379]), rest_t = std::max(0.0, col_t[379]);
 
   emg::CoactivationConfig used = config.processor;
   used.mvc_biceps = expected[7];
   used.mvc_triceps = expected[0];
+  used.rest_biceps = rest_b;
+  used.rest_triceps = rest_t;
   ExpectIdentical(h.got, upper, used);  // from sample 0: nothing lost
 }
 
@@ -206,7 +226,14 @@ TEST(CoactivationServiceConfig, ShippedFileIsTheDefaults) {
   EXPECT_EQ(c.mvc_start_s, d.mvc_start_s);
   EXPECT_EQ(c.mvc_end_s, d.mvc_end_s);
   EXPECT_EQ(c.mvc_lead_s, d.mvc_lead_s);
-  EXPECT_EQ(c.mvc_quantile, d.mvc_quantile);
+  EXPECT_EQ(p.rest_biceps, q.rest_biceps);
+  EXPECT_EQ(p.rest_triceps, q.rest_triceps);
+  EXPECT_EQ(p.coc_window_samples, q.coc_window_samples);
+  EXPECT_EQ(c.rest_from_window, d.rest_from_window);
+  EXPECT_EQ(c.rest_start_s, d.rest_start_s);
+  EXPECT_EQ(c.rest_end_s, d.rest_end_s);
+  EXPECT_EQ(c.rest_quantile, d.rest_quantile);
+  EXPECT_EQ(c.mvc_edge_s, d.mvc_edge_s);
   EXPECT_EQ(c.armband, d.armband);
   auto bad = config::ConfigReader::FromText("emg:\n  lowpass_hz: 3\n", "t.yaml");  // misplaced
   EXPECT_THROW(ReadConfig(bad), config::ConfigError);

@@ -8,6 +8,8 @@
 #include <limits>
 #include <sstream>
 
+#include "core/quaternion.hpp"
+
 namespace tonus::posture_service {
 namespace {
 
@@ -80,10 +82,27 @@ bool PostureNodeConfig::IsValid(std::string* why) const {
   if (!arm.IsValid(why)) return false;  // names arm.<field>
   if (!estimator.IsValid(why)) return false;
   std::ostringstream s;
+  // Human segment lengths (adult range, generous: stature 1.1-2.4 m at spec §2.2's ratios): a
+  // 3 m upper arm is a unit slip (mm, cm) that would put every elbow and wrist off silently.
+  // That they equal the calibration's arm: tonus-posture --calibration (services/posture/main.cpp).
+  const struct {
+    const char* name;
+    double value, low, high;  // m
+  } lengths[] = {{"upper_arm_length", arm.upper_arm_length, 0.15, 0.50},
+                 {"forearm_length", arm.forearm_length, 0.12, 0.40},
+                 {"hand_length", arm.hand_length, 0.02, 0.15}};
+  for (const auto& l : lengths)
+    if (!(l.value >= l.low && l.value <= l.high)) {
+      s << "arm." << l.name << " = " << l.value << " m is outside the human range [" << l.low
+        << ", " << l.high << "] m";
+      return Fail(why, s.str());
+    }
   if (!std::isfinite(hold_s) || hold_s <= 0.0 || hold_s > 600.0)
     s << "calibration.hold_s = " << hold_s << " s must be in (0, 600]";
   else if (min_hold_samples < 1)
     s << "calibration.min_hold_samples = " << min_hold_samples << " must be >= 1";
+  else if (!(max_gravity_tilt_rad > 0.0 && max_gravity_tilt_rad < 0.5))
+    s << "calibration.max_gravity_tilt_rad = " << max_gravity_tilt_rad << " must be in (0, 0.5)";
   else if (!std::isfinite(fixed_upper.heading) || !std::isfinite(fixed_upper.roll))
     s << "calibration.upper_arm.heading_rad / roll_rad = " << fixed_upper.heading << " / "
       << fixed_upper.roll << " must be finite";
@@ -161,7 +180,7 @@ void PostureNode::FeedHold(HoldWindow* w, const msg::ImuSample& s) {
     w->complete = true;
     return;
   }
-  if (!UnitQuaternion(s.orientation, config_.estimator.unit_norm_tolerance) ||
+  if (!UnitQuaternion(s.orientation, core::kUnitQuaternionTolerance) ||
       w->samples.size() >= w->samples.capacity()) {
     ++counters_.hold_samples_rejected;
     return;
@@ -170,6 +189,55 @@ void PostureNode::FeedHold(HoldWindow* w, const msg::ImuSample& s) {
   a.stamp_ns = s.stamp_ns;
   a.orientation = s.orientation;
   w->samples.push_back(a);
+  const Eigen::Vector3d accel(s.accel[0], s.accel[1], s.accel[2]);
+  if (accel.allFinite() && accel.squaredNorm() > 0.0) {
+    w->accel_sum += accel;
+    ++w->accel_count;
+  }
+}
+
+namespace {
+// Mean orientation of a still hold: component mean after aligning signs with the first sample
+// (q ~ -q), normalised; for the spread of a hold (< a few degrees) it equals the eigenvector mean.
+Eigen::Quaterniond MeanOrientation(const std::vector<posture::ArmbandSample>& samples) {
+  Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+  const auto& o0 = samples.front().orientation;
+  const Eigen::Vector4d first(o0[0], o0[1], o0[2], o0[3]);
+  for (const auto& s : samples) {
+    const Eigen::Vector4d v(s.orientation[0], s.orientation[1], s.orientation[2],
+                            s.orientation[3]);
+    sum += v.dot(first) < 0.0 ? Eigen::Vector4d(-v) : v;
+  }
+  sum.normalize();
+  return Eigen::Quaterniond(sum[3], sum[0], sum[1], sum[2]);
+}
+}  // namespace
+
+std::string PostureNode::GravityCheck() const {
+  std::ostringstream problems, unchecked;
+  const struct {
+    const char* name;
+    const HoldWindow& w;
+  } bands[] = {{"upper-arm", upper_hold_}, {"forearm", forearm_hold_}};
+  for (const auto& b : bands) {
+    if (b.w.accel_count == 0 || b.w.samples.empty()) {
+      unchecked << (unchecked.tellp() > 0 ? ", " : "") << b.name;
+      continue;
+    }
+    const double tilt = posture::GravityTiltRad(MeanOrientation(b.w.samples),
+                                                b.w.accel_sum / b.w.accel_count);
+    if (!(tilt <= config_.max_gravity_tilt_rad))
+      problems << (problems.tellp() > 0 ? "; " : "") << b.name << " armband's world frame tilted "
+               << tilt * 180.0 / 3.14159265358979323846
+               << " deg from its accelerometer's gravity (calibration.max_gravity_tilt_rad = "
+               << config_.max_gravity_tilt_rad << " rad)";
+  }
+  if (problems.tellp() > 0) return problems.str();
+  if (unchecked.tellp() > 0)
+    spdlog::warn("posture: no accelerometer in the hold of the {} armband: world-frame tilt not "
+                 "checked",
+                 unchecked.str());
+  return "";
 }
 
 void PostureNode::TryCalibrate() {
@@ -198,12 +266,18 @@ void PostureNode::TryCalibrate() {
                                      }),
                       robot_hold_.end());
     const bool use_robot = config_.handle_to_palm_from_hold && !robot_hold_.empty();
-    try {
-      summary = estimator_.Calibrate(upper_hold_.samples, forearm_hold_.samples,
-                                     use_robot ? &robot_hold_ : nullptr);
-    } catch (const std::exception& e) {
+    const std::string tilt = GravityCheck();
+    if (!tilt.empty()) {
       summary.applied = false;
-      summary.message = e.what();
+      summary.message = tilt;
+    } else {
+      try {
+        summary = estimator_.Calibrate(upper_hold_.samples, forearm_hold_.samples,
+                                       use_robot ? &robot_hold_ : nullptr);
+      } catch (const std::exception& e) {
+        summary.applied = false;
+        summary.message = e.what();
+      }
     }
   }
   last_calibration_ = summary;
@@ -212,6 +286,10 @@ void PostureNode::TryCalibrate() {
     calibrated_from_ns_ = window_end;
     spdlog::info("posture: calibration applied (window from {} ns): {}", upper_hold_.start_ns,
                  summary.message);
+    // One horizontal reference cannot tell a band worn the other way round (docs/posture.md).
+    spdlog::warn(
+        "posture: calibration from the q_init hold only: a band worn the other way round or off "
+        "the segment axis is not excluded (no second reference posture; docs/posture.md)");
   } else {
     spdlog::warn(
         "posture: calibration rejected (window from {} ns): {}; postures stay invalid, "
@@ -223,6 +301,8 @@ void PostureNode::TryCalibrate() {
   for (HoldWindow* w : {&upper_hold_, &forearm_hold_}) {
     w->started = w->complete = false;
     w->samples.clear();
+    w->accel_sum.setZero();
+    w->accel_count = 0;
   }
   if (summary.applied) robot_hold_.clear();
 }
@@ -365,7 +445,7 @@ void PostureNode::OnRobot(const msg::RobotState& s) {
   if (config_.calibration_mode == CalibrationMode::kHold && !estimator_.calibrated()) {
     bool finite = true;
     for (double v : s.position) finite = finite && std::isfinite(v);
-    if (finite && UnitQuaternion(s.orientation, config_.estimator.unit_norm_tolerance)) {
+    if (finite && UnitQuaternion(s.orientation, core::kUnitQuaternionTolerance)) {
       if (robot_hold_.size() == robot_hold_.capacity()) {
         const auto hold_ns = static_cast<int64_t>(std::llround(config_.hold_s * 1e9));
         const int64_t oldest_kept = newest_robot_ns_ - hold_ns;
@@ -465,7 +545,6 @@ PostureNodeConfig ReadConfig(config::ConfigReader& r) {
   if (r.Integer("posture.max_imu_age_ns", &ns)) e.max_imu_age_ns = ns;
   ns = e.max_robot_age_ns;
   if (r.Integer("posture.max_robot_age_ns", &ns)) e.max_robot_age_ns = ns;
-  r.Number("posture.unit_norm_tolerance", &e.unit_norm_tolerance);
   r.Number("posture.max_wrist_residual_rad", &e.max_wrist_residual_rad);
   r.Number("posture.max_calibration_residual_rad", &e.max_calibration_residual_rad);
   r.Number("posture.longitude_min_radius", &e.longitude_min_radius);
@@ -483,6 +562,7 @@ PostureNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Number("calibration.hold_s", &c.hold_s);
   r.Integer("calibration.min_hold_samples", &c.min_hold_samples);
   r.Bool("calibration.handle_to_palm_from_hold", &c.handle_to_palm_from_hold);
+  r.Number("calibration.max_gravity_tilt_rad", &c.max_gravity_tilt_rad);
   r.Number("calibration.upper_arm.heading_rad", &c.fixed_upper.heading);
   r.Number("calibration.upper_arm.roll_rad", &c.fixed_upper.roll);
   r.Number("calibration.forearm.heading_rad", &c.fixed_forearm.heading);
