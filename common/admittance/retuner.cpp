@@ -1,12 +1,11 @@
 #include "admittance/retuner.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
 namespace tonus::admittance {
 namespace {
@@ -32,27 +31,42 @@ struct Corner {
 
 const char* ToString(Mode mode) {
   switch (mode) {
-    case Mode::kStartup: return "startup";
-    case Mode::kAdaptive: return "adaptive";
-    case Mode::kFallback: return "fallback";
+    case Mode::kStartup:
+      return "startup";
+    case Mode::kAdaptive:
+      return "adaptive";
+    case Mode::kFallback:
+      return "fallback";
   }
   return "unknown";
 }
 
 const char* ToString(Reason reason) {
   switch (reason) {
-    case Reason::kNone: return "none";
-    case Reason::kNoEstimateYet: return "no_estimate_yet";
-    case Reason::kResumeHold: return "resume_hold";
-    case Reason::kStale: return "stale";
-    case Reason::kInvalidEstimate: return "invalid_estimate";
-    case Reason::kPublisherLost: return "publisher_lost";
-    case Reason::kDeadlineMissed: return "deadline_missed";
-    case Reason::kSteppingConservative: return "stepping_conservative";
-    case Reason::kHolding: return "holding";
-    case Reason::kNoStableSetReachable: return "no_stable_set_reachable";
-    case Reason::kTimeNotAdvancing: return "time_not_advancing";
-    case Reason::kLawTargetInfeasible: return "law_target_infeasible";
+    case Reason::kNone:
+      return "none";
+    case Reason::kNoEstimateYet:
+      return "no_estimate_yet";
+    case Reason::kResumeHold:
+      return "resume_hold";
+    case Reason::kStale:
+      return "stale";
+    case Reason::kInvalidEstimate:
+      return "invalid_estimate";
+    case Reason::kPublisherLost:
+      return "publisher_lost";
+    case Reason::kDeadlineMissed:
+      return "deadline_missed";
+    case Reason::kSteppingConservative:
+      return "stepping_conservative";
+    case Reason::kHolding:
+      return "holding";
+    case Reason::kNoStableSetReachable:
+      return "no_stable_set_reachable";
+    case Reason::kTimeNotAdvancing:
+      return "time_not_advancing";
+    case Reason::kLawTargetInfeasible:
+      return "law_target_infeasible";
   }
   return "unknown";
 }
@@ -70,8 +84,8 @@ bool RetunerConfig::IsValid(std::string* why) const {
     return false;
   };
   if (!positive("d_min", d_min) || !positive("d_max", d_max) || !positive("m_min", m_min) ||
-      !positive("m_max", m_max) || !positive("tau_min", tau_min) ||
-      !positive("tau_max", tau_max) || !positive("damping_ratio_target", damping_ratio_target) ||
+      !positive("m_max", m_max) || !positive("tau_min", tau_min) || !positive("tau_max", tau_max) ||
+      !positive("damping_ratio_target", damping_ratio_target) ||
       !positive("tau_nominal", tau_nominal) || !positive("m_conservative", m_conservative) ||
       !positive("d_rate_max", d_rate_max) || !positive("m_rate_max", m_rate_max) ||
       !positive("stale_deadline_s", stale_deadline_s) || !positive("k_h_max", k_h_max) ||
@@ -89,8 +103,7 @@ bool RetunerConfig::IsValid(std::string* why) const {
   } else if (tau_nominal < tau_min || tau_nominal > tau_max) {
     msg << "retuner.tau_nominal = " << tau_nominal << " must be in [tau_min, tau_max] = ["
         << tau_min << ", " << tau_max << "]";
-  } else if (!std::isfinite(mass_ratio_min) ||
-             mass_ratio_min * stability.max_hf_gain < 1.0) {
+  } else if (!std::isfinite(mass_ratio_min) || mass_ratio_min * stability.max_hf_gain < 1.0) {
     msg << "retuner.mass_ratio_min = " << mass_ratio_min
         << " must be >= 1/stability.max_hf_gain = " << 1.0 / stability.max_hf_gain;
   } else if (!(human_damping_credit >= 0.0 && human_damping_credit <= 1.0)) {
@@ -103,8 +116,8 @@ bool RetunerConfig::IsValid(std::string* why) const {
         << " must be >= max(m_min, mass_ratio_min * m_h_max) = "
         << std::max(m_min, mass_ratio_min * m_h_max);
   } else if (mass_ratio_min * m_h_max > m_max) {
-    msg << "retuner.m_max = " << m_max << " must be >= mass_ratio_min * m_h_max = "
-        << mass_ratio_min * m_h_max;
+    msg << "retuner.m_max = " << m_max
+        << " must be >= mass_ratio_min * m_h_max = " << mass_ratio_min * m_h_max;
   } else if (m_conservative < std::max({m_min, mass_ratio_min * m_h_max, tau_min * d_max}) ||
              m_conservative > std::min(m_max, tau_max * d_max)) {
     msg << "retuner.m_conservative = " << m_conservative << " must be in ["
@@ -129,9 +142,9 @@ bool RetunerConfig::IsValid(std::string* why) const {
     if (!stability.IsValid(&sub)) return fail(sub);
     // The conservative set must be stable against every corner of the plausible-arm box, so
     // that falling back is always safe whatever the (unknown) arm does.
-    const Corner corners[] = {{0, 0, 0},       {0, 0, m_h_max},       {0, d_h_max, 0},
-                              {0, d_h_max, m_h_max}, {k_h_max, 0, 0}, {k_h_max, 0, m_h_max},
-                              {k_h_max, d_h_max, 0}, {k_h_max, d_h_max, m_h_max}};
+    const Corner corners[] = {
+        {0, 0, 0},       {0, 0, m_h_max},       {0, d_h_max, 0},       {0, d_h_max, m_h_max},
+        {k_h_max, 0, 0}, {k_h_max, 0, m_h_max}, {k_h_max, d_h_max, 0}, {k_h_max, d_h_max, m_h_max}};
     for (const Corner& c : corners) {
       AxisModel ax{m_conservative, d_max, k_d, c.m, c.d, c.k};
       const AxisStability st = AnalyzeAxis(ax);
@@ -150,8 +163,7 @@ bool RetunerConfig::IsValid(std::string* why) const {
 }
 
 // ---------------------------------------------------------------------------------------------
-void AxisSetForDamping(const RetunerConfig& c, double d_in, double m_h, double* m_d,
-                       double* d_d) {
+void AxisSetForDamping(const RetunerConfig& c, double d_in, double m_h, double* m_d, double* d_d) {
   double d = std::isfinite(d_in) ? std::clamp(d_in, c.d_min, c.d_max) : c.d_max;
   const double m_lo = std::max(c.m_min, c.mass_ratio_min * m_h);
   // A heavy arm needs a heavy robot; keep M_d/D_d <= tau_max by raising D if needed.
@@ -211,6 +223,83 @@ AxisTarget LawForAxis(const RetunerConfig& c, double k_h, double d_h, double m_h
   out.m_d = m;
   out.d_d = d;
   return out;
+}
+
+ArmImpedance CheckedArm(const ArmImpedance& est) {
+  ArmImpedance out = est;
+  auto clamp_sym = [](const Eigen::Matrix3d& a) {
+    const Eigen::Matrix3d skew = 0.5 * (a - a.transpose());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(Sym(a));
+    const Eigen::Vector3d ev = eig.eigenvalues().cwiseMax(0.0);
+    return Eigen::Matrix3d(eig.eigenvectors() * ev.asDiagonal() * eig.eigenvectors().transpose() +
+                           skew);
+  };
+  out.k = clamp_sym(est.k);
+  out.d = clamp_sym(est.d);
+  out.m = Sym(clamp_sym(est.m));  // an inertia is symmetric
+  return out;
+}
+
+ParamSet LawTarget(const RetunerConfig& c, const ArmImpedance& arm, const ArmAxes& axes,
+                   bool* feasible, double* beta_out) {
+  Eigen::Vector3d m0, d0;
+  bool axes_feasible = true;
+  for (int i = 0; i < 3; ++i) {
+    const AxisTarget a = LawForAxis(c, axes.k(i), axes.d(i), axes.m(i));
+    m0(i) = a.m_d;
+    d0(i) = a.d_d;
+    axes_feasible = axes_feasible && a.feasible;
+  }
+  const Eigen::Matrix3d& r = axes.basis;
+  const Eigen::Matrix3d k_d = c.k_d * Eigen::Matrix3d::Identity();
+  auto set_for = [&](double beta) {
+    ParamSet s;
+    Eigen::Vector3d m, d;
+    for (int i = 0; i < 3; ++i) {
+      const double di = beta == 0.0 ? d0(i) : d0(i) + beta * (c.d_max - d0(i));
+      if (beta == 0.0) {
+        m(i) = m0(i);
+        d(i) = d0(i);
+      } else {
+        AxisSetForDamping(c, di, axes.m(i), &m(i), &d(i));
+        m(i) = std::max(m(i), m0(i));  // never lighter than the per-axis design
+        m(i) = std::min(m(i), std::min(c.m_max, c.tau_max * d(i)));
+      }
+    }
+    s.m = Sym(r * m.asDiagonal() * r.transpose());
+    s.d = Sym(r * d.asDiagonal() * r.transpose());
+    return s;
+  };
+  auto passes = [&](const ParamSet& s) {
+    return CheckStability(s.m, s.d, k_d, arm, c.stability).ok;
+  };
+  *beta_out = 0.0;
+  ParamSet best = set_for(0.0);
+  if (axes_feasible && passes(best)) {
+    *feasible = true;
+    return best;
+  }
+  ParamSet top = set_for(1.0);
+  if (!passes(top)) {
+    *feasible = false;
+    *beta_out = 1.0;
+    return top;
+  }
+  // Bisection keeping "hi passes" invariant; 10 halvings: beta to 0.1 %.
+  double lo = 0.0, hi = 1.0;
+  for (int it = 0; it < 10; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const ParamSet s = set_for(mid);
+    if (passes(s)) {
+      hi = mid;
+      top = s;
+    } else {
+      lo = mid;
+    }
+  }
+  *feasible = true;
+  *beta_out = hi;
+  return top;
 }
 
 ParamSet ConservativeSet(const RetunerConfig& c) {
@@ -301,30 +390,30 @@ Retuner::Retuner(const RetunerConfig& config) : config_(config) {
   ref_arm_.k.setConstant(config_.k_h_max);
   ref_arm_.d.setConstant(config_.d_h_max);
   ref_arm_.m.setConstant(config_.m_h_max);
+  ref_full_.k = config_.k_h_max * Eigen::Matrix3d::Identity();
+  ref_full_.d = config_.d_h_max * Eigen::Matrix3d::Identity();
+  ref_full_.m = config_.m_h_max * Eigen::Matrix3d::Identity();
   last_.m_d = conservative_.m;
   last_.d_d = conservative_.d;
   last_.k_d = k_d_;
 }
 
 StabilityReport Retuner::Check(const ParamSet& set) const {
-  return CheckStability(set.m, set.d, k_d_, ref_arm_, config_.stability);
+  if (checked_valid_ && set.m == checked_set_.m && set.d == checked_set_.d) return checked_report_;
+  checked_report_ = CheckStability(set.m, set.d, k_d_, ref_full_, config_.stability);
+  checked_set_ = set;
+  checked_valid_ = true;
+  return checked_report_;
 }
 
 void Retuner::AcceptEstimate(const ArmImpedance& est) {
-  ref_arm_ = DecomposeArm(est);
+  ref_full_ = CheckedArm(est);
+  checked_valid_ = false;
+  ref_arm_ = DecomposeArm(ref_full_);
   has_ref_ = true;
   ref_source_stamp_ns_ = est.source_stamp_ns;
-  Eigen::Vector3d m, d;
-  target_feasible_ = true;
-  for (int i = 0; i < 3; ++i) {
-    const AxisTarget a = LawForAxis(config_, ref_arm_.k(i), ref_arm_.d(i), ref_arm_.m(i));
-    m(i) = a.m_d;
-    d(i) = a.d_d;
-    target_feasible_ = target_feasible_ && a.feasible;
-  }
-  const Eigen::Matrix3d& r = ref_arm_.basis;
-  target_.m = Sym(r * m.asDiagonal() * r.transpose());
-  target_.d = Sym(r * d.asDiagonal() * r.transpose());
+  double beta = 0.0;
+  target_ = LawTarget(config_, ref_full_, ref_arm_, &target_feasible_, &beta);
 }
 
 AdmittanceCommand Retuner::Step(int64_t now_ns, const std::optional<ArmImpedance>& estimate,
@@ -414,12 +503,17 @@ AdmittanceCommand Retuner::Step(int64_t now_ns, const std::optional<ArmImpedance
   StepLimits normal{dt, config_.smoothing_tau_s, config_.d_rate_max, config_.m_rate_max,
                     config_.passivity_fraction};
   StepLimits safety{dt, 0.0, config_.d_rate_max * config_.safety_rate_factor,
-                    config_.m_rate_max * config_.safety_rate_factor,
-                    config_.passivity_fraction};
+                    config_.m_rate_max * config_.safety_rate_factor, config_.passivity_fraction};
   Mode out_mode = mode_;
   bool safety_used = false;
   ParamSet next;
   LimitStep(prev, *target, normal, &next);
+  // Converged (the smoothing's geometric tail below 1e-9 relative): land exactly on the target,
+  // so a held set is not re-checked every step.
+  if ((next.m - target->m).norm() <= 1e-9 * target->m.norm() &&
+      (next.d - target->d).norm() <= 1e-9 * target->d.norm()) {
+    next = *target;
+  }
   StabilityReport rep = Check(next);
   if (!rep.ok) {
     ParamSet toward_safe;

@@ -3,11 +3,10 @@
 // robot's virtual mass M_d and damping D_d, rate-limited, passive, stability-checked, with a
 // fail-safe fallback to a conservative set. See docs/admittance.md for the law and its constants.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <optional>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "admittance/stability.hpp"
 #include "admittance/types.hpp"
@@ -16,13 +15,13 @@ namespace tonus::admittance {
 
 struct RetunerConfig {
   // --- bounds of the published set (eigenvalues of the 3x3 matrices) ---
-  double d_min = 10.0;   // N s/m, least robot damping (relaxed arm: easy guiding)
-  double d_max = 200.0;  // N s/m, most robot damping (also the conservative set)
-  double m_min = 2.0;    // kg, least virtual mass
-  double m_max = 20.0;   // kg, most virtual mass
-  double tau_min = 0.02; // s, least M_d/D_d (admittance bandwidth <= 1/tau_min rad/s)
-  double tau_max = 0.5;  // s, most M_d/D_d (sluggish, "floating" feel beyond)
-  double k_d = 0.0;      // N/m, constant isotropic virtual stiffness (0: hand guiding)
+  double d_min = 10.0;    // N s/m, least robot damping (relaxed arm: easy guiding)
+  double d_max = 200.0;   // N s/m, most robot damping (also the conservative set)
+  double m_min = 2.0;     // kg, least virtual mass
+  double m_max = 20.0;    // kg, most virtual mass
+  double tau_min = 0.02;  // s, least M_d/D_d (admittance bandwidth <= 1/tau_min rad/s)
+  double tau_max = 0.5;   // s, most M_d/D_d (sluggish, "floating" feel beyond)
+  double k_d = 0.0;       // N/m, constant isotropic virtual stiffness (0: hand guiding)
 
   // --- law (per principal axis of K_H) ---
   double damping_ratio_target = 0.3;  // 1, zeta of the coupled loop after the delay's damping loss
@@ -36,9 +35,9 @@ struct RetunerConfig {
   StabilityConfig stability;  // loop delay and required margins
 
   // --- smoothing and rate limits (comfort) ---
-  double smoothing_tau_s = 0.03;  // s, first-order smoothing of every parameter toward target
-  double d_rate_max = 2000.0;     // N s/m per s, max spectral-norm rate of D_d
-  double m_rate_max = 100.0;      // kg/s, max spectral-norm rate of M_d (passivity caps too)
+  double smoothing_tau_s = 0.03;     // s, first-order smoothing of every parameter toward target
+  double d_rate_max = 2000.0;        // N s/m per s, max spectral-norm rate of D_d
+  double m_rate_max = 100.0;         // kg/s, max spectral-norm rate of M_d (passivity caps too)
   double safety_rate_factor = 10.0;  // 1, rate multiplier when stepping to safety (see .md)
   double passivity_fraction = 0.9;   // 1, use at most this share of the passivity budget
 
@@ -48,11 +47,11 @@ struct RetunerConfig {
   double max_future_stamp_s = 0.005;  // s, estimate stamps ahead of now by more are invalid
 
   // --- plausibility of an estimate (outside: invalid) and the envelope arm ---
-  double k_h_max = 5000.0;        // N/m, largest plausible stiffness eigenvalue
-  double k_h_min = -50.0;         // N/m, smallest tolerated eigenvalue (clamped to 0 in the law)
-  double d_h_max = 100.0;         // N s/m, largest plausible damping eigenvalue
-  double m_h_max = 4.0;           // kg, largest plausible mass eigenvalue
-  double asymmetry_max = 0.5;     // 1, ||K - K'||_F / (2 ||K||_F) above this is invalid
+  double k_h_max = 5000.0;     // N/m, largest plausible stiffness eigenvalue
+  double k_h_min = -50.0;      // N/m, smallest tolerated eigenvalue (clamped to 0 in the law)
+  double d_h_max = 100.0;      // N s/m, largest plausible damping eigenvalue
+  double m_h_max = 4.0;        // kg, largest plausible mass eigenvalue
+  double asymmetry_max = 0.5;  // 1, ||K - K'||_F / (2 ||K||_F) above this is invalid
 
   bool IsValid(std::string* why) const;
 };
@@ -65,11 +64,11 @@ struct ParamSet {
 
 // One principal axis of the law's target.
 struct AxisTarget {
-  double m_d = 0.0;          // kg
-  double d_d = 0.0;          // N s/m
-  double d_law = 0.0;        // N s/m, the damping-ratio rule before bounds and the check
-  bool raised = false;       // damping raised above the rule to pass the exact check
-  bool feasible = true;      // a set within the bounds passes the check
+  double m_d = 0.0;      // kg
+  double d_d = 0.0;      // N s/m
+  double d_law = 0.0;    // N s/m, the damping-ratio rule before bounds and the check
+  bool raised = false;   // damping raised above the rule to pass the exact check
+  bool feasible = true;  // a set within the bounds passes the check
 };
 
 // The damping-ratio rule along one axis (see docs/admittance.md), then the bounds, then the
@@ -81,14 +80,27 @@ AxisTarget LawForAxis(const RetunerConfig& config, double k_h, double d_h, doubl
 void AxisSetForDamping(const RetunerConfig& config, double d_in, double m_h, double* m_d,
                        double* d_d);
 
+// The arm the stability check uses for an accepted estimate: K_H, D_H, M_H as estimated,
+// antisymmetric parts kept, with negative eigenvalues of the symmetric parts clamped to 0 (the
+// estimator's -G(q) term can make sym(K_H) slightly indefinite, within k_h_min; a human arm does
+// not push away from its own equilibrium).
+ArmImpedance CheckedArm(const ArmImpedance& est);
+
+// The law's target for the full arm: per principal axis of sym(K_H) (LawForAxis), then, when the
+// full 3-DOF check fails (antisymmetric coupling), every axis' damping is raised toward D_max,
+// d_i(beta) = d_i + beta (d_max - d_i), with the least beta in [0, 1] that passes (bisection).
+// *feasible is false when even beta = 1 fails. *beta_out: the beta used.
+ParamSet LawTarget(const RetunerConfig& config, const ArmImpedance& checked_arm,
+                   const ArmAxes& axes, bool* feasible, double* beta_out);
+
 // The conservative set: D_max I, m_conservative I.
 ParamSet ConservativeSet(const RetunerConfig& config);
 
 struct StepLimits {
-  double dt_s = 0.001;            // s, time since the previous output
-  double smoothing_tau_s = 0.0;   // s, 0: no smoothing
-  double d_rate_max = 0.0;        // N s/m per s
-  double m_rate_max = 0.0;        // kg/s
+  double dt_s = 0.001;              // s, time since the previous output
+  double smoothing_tau_s = 0.0;     // s, 0: no smoothing
+  double d_rate_max = 0.0;          // N s/m per s
+  double m_rate_max = 0.0;          // kg/s
   double passivity_fraction = 0.9;  // 1
 };
 
@@ -121,8 +133,9 @@ class Retuner {
                          LinkStatus link = LinkStatus::kOk);
 
   const RetunerConfig& config() const { return config_; }
-  const ParamSet& target() const { return target_; }        // current law target
-  const ArmAxes& reference_arm() const { return ref_arm_; }  // arm the checks use
+  const ParamSet& target() const { return target_; }               // current law target
+  const ArmAxes& reference_axes() const { return ref_arm_; }       // principal axes the law uses
+  const ArmImpedance& reference_arm() const { return ref_full_; }  // full arm the checks use
   bool has_reference_arm() const { return has_ref_; }
 
  private:
@@ -133,19 +146,25 @@ class Retuner {
   ParamSet conservative_;
   ParamSet target_;
   bool target_feasible_ = true;
-  ArmAxes ref_arm_;          // latest accepted estimate; envelope corner before any
+  ArmAxes ref_arm_;        // latest accepted estimate's principal axes (the law's design)
+  ArmImpedance ref_full_;  // latest accepted estimate, full; envelope corner before any
   bool has_ref_ = false;
   int64_t ref_source_stamp_ns_ = 0;
   Eigen::Matrix3d k_d_ = Eigen::Matrix3d::Zero();
+
+  // The exact check costs ~0.3 ms: the last checked set and its report are kept (same arm).
+  mutable ParamSet checked_set_;
+  mutable StabilityReport checked_report_;
+  mutable bool checked_valid_ = false;
 
   AdmittanceCommand last_;
   bool started_ = false;
   int64_t last_now_ns_ = 0;
   int64_t last_valid_stamp_ns_ = 0;
   bool ever_valid_ = false;
-  bool last_estimate_ok_ = true;     // the latest received estimate was accepted
+  bool last_estimate_ok_ = true;  // the latest received estimate was accepted
   const char* last_invalid_text_ = "";
-  bool valid_run_ = false;           // estimates valid and fresh since valid_since_ns_
+  bool valid_run_ = false;  // estimates valid and fresh since valid_since_ns_
   int64_t valid_since_ns_ = 0;
   Mode mode_ = Mode::kStartup;
 };

@@ -1,9 +1,8 @@
 #include "admittance/stability.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
-
-#include <Eigen/Eigenvalues>
 
 namespace tonus::admittance {
 namespace {
@@ -31,8 +30,8 @@ AxisStability AnalyzeAxis(const AxisModel& ax) {
 
   // |Z(jw)|^2 = |P(jw)|^2 as a quadratic in w = omega^2.
   const double a = ax.m_h * ax.m_h - ax.m_d * ax.m_d;
-  const double b = ax.d_h * ax.d_h - 2.0 * ax.k_h * ax.m_h - ax.d_d * ax.d_d +
-                   2.0 * ax.k_d * ax.m_d;
+  const double b =
+      ax.d_h * ax.d_h - 2.0 * ax.k_h * ax.m_h - ax.d_d * ax.d_d + 2.0 * ax.k_d * ax.m_d;
   const double c = ax.k_h * ax.k_h - ax.k_d * ax.k_d;
   if (a >= 0.0) {
     // Neutral system with |L(j inf)| >= 1: crossovers at arbitrarily high frequency, so any
@@ -114,8 +113,33 @@ ArmAxes DecomposeArm(const ArmImpedance& arm) {
 }
 
 StabilityReport CheckStability(const Eigen::Matrix3d& m_d, const Eigen::Matrix3d& d_d,
-                               const Eigen::Matrix3d& k_d, const ArmAxes& arm,
+                               const Eigen::Matrix3d& k_d, const ArmImpedance& arm,
                                const StabilityConfig& config) {
+  StabilityReport rep;
+  rep.loop = AnalyzeLoop(m_d, d_d, k_d, arm);
+  rep.delay_margin_s = rep.loop.delay_margin_s;
+  rep.hf_gain = rep.loop.hf_gain;
+  const double t = config.loop_delay_s;
+  rep.delay_margin_ratio =
+      t > 0.0 ? rep.delay_margin_s / t : (rep.delay_margin_s > 0.0 ? kInf : 0.0);
+  if (!rep.loop.inputs_ok) {
+    rep.why = "robot set not finite or M_d, D_d not symmetric positive definite";
+  } else if (!rep.loop.undelayed_stable) {
+    rep.why = "undelayed 3-DOF loop not stable (e.g. circulatory K_H asymmetry)";
+  } else if (!(rep.hf_gain <= config.max_hf_gain)) {
+    rep.why = "spectral radius of M_d^-1 M_H above max_hf_gain (neutral delay system)";
+  } else if (!(rep.delay_margin_s >= config.delay_margin_factor * t) ||
+             (t > 0.0 && !(rep.delay_margin_s > t))) {
+    rep.why = "3-DOF delay margin below delay_margin_factor * loop_delay_s";
+  } else {
+    rep.ok = true;
+  }
+  return rep;
+}
+
+StabilityReport CheckStabilityPerAxis(const Eigen::Matrix3d& m_d, const Eigen::Matrix3d& d_d,
+                                      const Eigen::Matrix3d& k_d, const ArmAxes& arm,
+                                      const StabilityConfig& config) {
   StabilityReport rep;
   rep.delay_margin_s = kInf;
   rep.hf_gain = 0.0;
@@ -138,7 +162,8 @@ StabilityReport CheckStability(const Eigen::Matrix3d& m_d, const Eigen::Matrix3d
     }
   }
   const double t = config.loop_delay_s;
-  rep.delay_margin_ratio = t > 0.0 ? rep.delay_margin_s / t : (rep.delay_margin_s > 0.0 ? kInf : 0.0);
+  rep.delay_margin_ratio =
+      t > 0.0 ? rep.delay_margin_s / t : (rep.delay_margin_s > 0.0 ? kInf : 0.0);
   if (!undelayed) {
     rep.why = "undelayed loop not stable (non-positive or non-finite parameters)";
   } else if (!(rep.hf_gain <= config.max_hf_gain)) {

@@ -15,16 +15,17 @@
 // Neutral type: with M_H >= M_d the loop gain stays >= 1 at infinite frequency and any delay
 // destabilises, so hf_gain = M_H/M_d < 1 is required (with margin, see StabilityConfig).
 //
-// 3-DOF: the check is applied along the principal axes u_i of the symmetrised K_H, with every
-// other matrix projected (u_i' A u_i). Exact when M_d, D_d, M_H, D_H share K_H's axes (the
-// retuner's targets do); otherwise the cross-axis coupling is neglected (documented limitation).
+// 3-DOF: CheckStability analyses the loop as closed, all three axes together, with the full
+// (non-symmetric) K_H, D_H, M_H (loop_stability.hpp). The 1-DOF analysis is kept for the law's
+// per-axis design and for validating the conservative set against isotropic envelope arms;
+// CheckStabilityPerAxis (principal axes of sym(K_H)) is kept only to show what it misses.
 
+#include <Eigen/Core>
 #include <array>
 #include <limits>
 #include <string>
 
-#include <Eigen/Core>
-
+#include "admittance/loop_stability.hpp"
 #include "admittance/types.hpp"
 
 namespace tonus::admittance {
@@ -75,16 +76,25 @@ ArmAxes DecomposeArm(const ArmImpedance& arm);
 struct StabilityReport {
   bool ok = false;
   const char* why = "";               // static text: which condition failed
-  int worst_axis = 0;                 // axis with the smallest delay margin
-  double delay_margin_s = 0.0;        // s, min over axes
+  double delay_margin_s = 0.0;        // s, delay margin T* of the loop
   double delay_margin_ratio = 0.0;    // 1, delay_margin_s / loop_delay_s (inf if delay 0)
-  double hf_gain = 0.0;               // 1, max over axes
-  std::array<AxisStability, 3> axes;  // per principal axis of K_H
+  double hf_gain = 0.0;               // 1, spectral radius of M_d^-1 M_H
+  LoopStability loop;                 // the full 3-DOF analysis (CheckStability)
+  int worst_axis = 0;                 // CheckStabilityPerAxis only: axis with least margin
+  std::array<AxisStability, 3> axes;  // CheckStabilityPerAxis only: per principal axis
 };
 
-// Checks the robot set (M_d, D_d, K_d) against the arm along the arm's principal axes.
+// The check every published set passes (spec §2.10): the robot set (M_d, D_d, K_d) against the
+// full arm impedance, the 3-DOF loop as closed, with the configured loop delay. Passes when the
+// undelayed loop is stable, hf_gain <= max_hf_gain and T* >= delay_margin_factor * loop_delay_s.
 StabilityReport CheckStability(const Eigen::Matrix3d& m_d, const Eigen::Matrix3d& d_d,
-                               const Eigen::Matrix3d& k_d, const ArmAxes& arm,
+                               const Eigen::Matrix3d& k_d, const ArmImpedance& arm,
                                const StabilityConfig& config);
+
+// NOT a guarantee: the pre-issue-12 check, axis by axis on the principal axes of sym(K_H),
+// antisymmetric parts dropped. Kept so tests can show the loops it accepts wrongly.
+StabilityReport CheckStabilityPerAxis(const Eigen::Matrix3d& m_d, const Eigen::Matrix3d& d_d,
+                                      const Eigen::Matrix3d& k_d, const ArmAxes& arm,
+                                      const StabilityConfig& config);
 
 }  // namespace tonus::admittance

@@ -3,13 +3,13 @@
 // of the characteristic polynomial with a Padé approximant of the delay.
 #include "admittance/stability.hpp"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
 #include <cmath>
 #include <complex>
 #include <random>
 #include <vector>
-
-#include <Eigen/Dense>
-#include <gtest/gtest.h>
 
 namespace tonus::admittance {
 namespace {
@@ -81,7 +81,11 @@ double MaxRealRoot(const std::vector<double>& c) {
 // [n/n] Padé approximant. Assumes k_h + k_d > 0 (no rigid-body root at s = 0).
 double PadeMaxRealRoot(const AxisModel& a, double t, int n) {
   std::vector<double> num(n + 1), den(n + 1);
-  auto fact = [](int k) { double f = 1; for (int i = 2; i <= k; ++i) f *= i; return f; };
+  auto fact = [](int k) {
+    double f = 1;
+    for (int i = 2; i <= k; ++i) f *= i;
+    return f;
+  };
   for (int k = 0; k <= n; ++k) {
     const double ck = fact(2 * n - k) * fact(n) / (fact(2 * n) * fact(k) * fact(n - k));
     den[k] = ck * std::pow(t, k);
@@ -126,10 +130,10 @@ TEST(StabilityTest, UndelayedAlwaysStableForPositiveParameters) {
       Eigen::Matrix3d m = a.m_d * Eigen::Matrix3d::Identity();
       Eigen::Matrix3d d = a.d_d * Eigen::Matrix3d::Identity();
       Eigen::Matrix3d k = a.k_d * Eigen::Matrix3d::Identity();
-      ArmAxes arm;
-      arm.k.setConstant(a.k_h);
-      arm.d.setConstant(a.d_h);
-      arm.m.setConstant(a.m_h);
+      ArmImpedance arm;
+      arm.k = a.k_h * Eigen::Matrix3d::Identity();
+      arm.d = a.d_h * Eigen::Matrix3d::Identity();
+      arm.m = a.m_h * Eigen::Matrix3d::Identity();
       EXPECT_TRUE(CheckStability(m, d, k, arm, cfg).ok);
     }
   }
@@ -140,8 +144,8 @@ TEST(StabilityTest, DelayMarginMatchesSweepAndPadeOverRandomSets) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int checked_pade = 0;
   for (int i = 0; i < 300; ++i) {
-    AxisModel a{1.0 + 19 * u(rng), 5 + 200 * u(rng), (i % 3 == 0) ? 300 * u(rng) : 0.0,
-                0.0, 50 * u(rng), 50 + 5000 * u(rng)};
+    AxisModel a{1.0 + 19 * u(rng), 5 + 200 * u(rng),  (i % 3 == 0) ? 300 * u(rng) : 0.0, 0.0,
+                50 * u(rng),       50 + 5000 * u(rng)};
     a.m_h = 0.9 * a.m_d * u(rng);
     const AxisStability st = AnalyzeAxis(a);
     const double sweep = SweepDelayMargin(a);
@@ -191,11 +195,18 @@ TEST(StabilityTest, ThreeAxisCheckUsesPrincipalAxesOfArmStiffness) {
   const Eigen::Matrix3d m = 4.0 * Eigen::Matrix3d::Identity();
   const Eigen::Matrix3d good = r * Eigen::Vector3d(15, 20, 150).asDiagonal() * r.transpose();
   const Eigen::Matrix3d bad = r * Eigen::Vector3d(150, 20, 15).asDiagonal() * r.transpose();
-  const StabilityReport ok = CheckStability(m, good, Eigen::Matrix3d::Zero(), axes, cfg);
-  const StabilityReport ko = CheckStability(m, bad, Eigen::Matrix3d::Zero(), axes, cfg);
+  const StabilityReport ok = CheckStabilityPerAxis(m, good, Eigen::Matrix3d::Zero(), axes, cfg);
+  const StabilityReport ko = CheckStabilityPerAxis(m, bad, Eigen::Matrix3d::Zero(), axes, cfg);
   EXPECT_TRUE(ok.ok) << ok.why << " margin " << ok.delay_margin_s;
   EXPECT_FALSE(ko.ok);
   EXPECT_EQ(ko.worst_axis, 2);
+  // Shared axes (symmetric arm, robot set diagonal in its basis): the full 3-DOF check agrees.
+  const StabilityReport ok3 = CheckStability(m, good, Eigen::Matrix3d::Zero(), arm, cfg);
+  const StabilityReport ko3 = CheckStability(m, bad, Eigen::Matrix3d::Zero(), arm, cfg);
+  EXPECT_TRUE(ok3.ok) << ok3.why;
+  EXPECT_FALSE(ko3.ok);
+  EXPECT_NEAR(ok3.delay_margin_s, ok.delay_margin_s, 1e-7);
+  EXPECT_NEAR(ko3.delay_margin_s, ko.delay_margin_s, 1e-7);
   // Independent 1-DOF value along the stiff axis.
   AxisModel stiff{4.0, 15.0, 0.0, 1.5, 15.0, 3000.0};
   EXPECT_NEAR(ko.delay_margin_s, SweepDelayMargin(stiff), 1e-6);

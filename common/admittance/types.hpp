@@ -3,9 +3,8 @@
 // robot admittance set (output). All matrices are translational 3x3 in the base frame
 // (shoulder centre, z up, x right, y forward), SI units; stamps are sensor-time nanoseconds.
 
-#include <cstdint>
-
 #include <Eigen/Core>
+#include <cstdint>
 
 namespace tonus::admittance {
 
@@ -16,7 +15,7 @@ struct ArmImpedance {
   Eigen::Matrix3d k = Eigen::Matrix3d::Zero();  // N/m, endpoint stiffness K_H
   Eigen::Matrix3d d = Eigen::Matrix3d::Zero();  // N s/m, endpoint damping D_H
   Eigen::Matrix3d m = Eigen::Matrix3d::Zero();  // kg, endpoint inertia M_H
-  bool valid = false;           // the estimator's own validity flag
+  bool valid = false;                           // the estimator's own validity flag
 };
 
 enum class Mode : uint8_t {
@@ -28,17 +27,17 @@ enum class Mode : uint8_t {
 // Why the command is what it is. kNone in normal adaptive operation.
 enum class Reason : uint8_t {
   kNone = 0,
-  kNoEstimateYet,          // startup, nothing accepted yet
-  kResumeHold,             // valid estimates are back; waiting resume_hold_s before adapting
-  kStale,                  // no valid estimate for longer than stale_deadline_s
-  kInvalidEstimate,        // the latest estimate was rejected (see reason_text)
-  kPublisherLost,          // told by the caller (DDS liveliness lost)
-  kDeadlineMissed,         // told by the caller (DDS deadline missed)
-  kSteppingConservative,   // the step toward the target failed the stability check
-  kHolding,                // every step failed but the previous set passes: held
-  kNoStableSetReachable,   // no admissible set passes the check (arm outran the rate limits)
-  kTimeNotAdvancing,       // now_ns did not increase: previous command repeated
-  kLawTargetInfeasible,    // no set within bounds passes for this arm: target = conservative
+  kNoEstimateYet,         // startup, nothing accepted yet
+  kResumeHold,            // valid estimates are back; waiting resume_hold_s before adapting
+  kStale,                 // no valid estimate for longer than stale_deadline_s
+  kInvalidEstimate,       // the latest estimate was rejected (see reason_text)
+  kPublisherLost,         // told by the caller (DDS liveliness lost)
+  kDeadlineMissed,        // told by the caller (DDS deadline missed)
+  kSteppingConservative,  // the step toward the target failed the stability check
+  kHolding,               // every step failed but the previous set passes: held
+  kNoStableSetReachable,  // no admissible set passes the check (arm outran the rate limits)
+  kTimeNotAdvancing,      // now_ns did not increase: previous command repeated
+  kLawTargetInfeasible,   // no set within bounds passes for this arm: target = conservative
 };
 
 const char* ToString(Mode mode);
@@ -52,14 +51,14 @@ struct AdmittanceCommand {
   Eigen::Matrix3d k_d = Eigen::Matrix3d::Zero();  // N/m, virtual stiffness K_d (constant)
   Mode mode = Mode::kStartup;
   Reason reason = Reason::kNoEstimateYet;
-  const char* reason_text = "";  // static string with detail (e.g. which field was invalid)
-  bool estimate_accepted = false;  // this step's estimate became the reference arm
-  bool stability_ok = false;       // the set passed the coupled stability check
-  bool safety_rates_used = false;  // the step used the safety (not comfort) rate limits
-  double delay_margin_s = 0.0;     // s, smallest delay margin over the principal axes
-  double delay_margin_ratio = 0.0; // 1, delay_margin_s / configured loop delay
-  double hf_loop_gain = 0.0;       // 1, max over axes of m_H/M_d (< 1 needed with delay)
-  double passivity_margin = 0.0;   // N s/m, lambda_min(D_d - (M_d[k]-M_d[k-1])/(2 dt))
+  const char* reason_text = "";     // static string with detail (e.g. which field was invalid)
+  bool estimate_accepted = false;   // this step's estimate became the reference arm
+  bool stability_ok = false;        // the set passed the coupled stability check
+  bool safety_rates_used = false;   // the step used the safety (not comfort) rate limits
+  double delay_margin_s = 0.0;      // s, smallest delay margin over the principal axes
+  double delay_margin_ratio = 0.0;  // 1, delay_margin_s / configured loop delay
+  double hf_loop_gain = 0.0;        // 1, max over axes of m_H/M_d (< 1 needed with delay)
+  double passivity_margin = 0.0;    // N s/m, lambda_min(D_d - (M_d[k]-M_d[k-1])/(2 dt))
 };
 
 }  // namespace tonus::admittance

@@ -83,7 +83,7 @@ TEST(RobotSimTest, TimeDomainInstabilityOnsetMatchesDelayMargin) {
   truth.m = base.arm.m_h;
   const double t_star =
       admittance::CheckStability(base.fixed.m, base.fixed.d, Eigen::Matrix3d::Zero(),
-                                 admittance::DecomposeArm(truth), base.retuner.stability)
+                                 truth, base.retuner.stability)
           .delay_margin_s;
   ASSERT_GT(t_star, 0.01);
   ASSERT_LT(t_star, 0.08);

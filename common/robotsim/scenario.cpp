@@ -111,7 +111,7 @@ ScenarioResult RunScenario(const ScenarioConfig& config) {
     truth.d = arm.d;
     truth.m = arm.m;
     const admittance::StabilityReport rep = admittance::CheckStability(
-        set.m, set.d, k_d, admittance::DecomposeArm(truth), c.retuner.stability);
+        set.m, set.d, k_d, truth, c.retuner.stability);
     margin = rep.delay_margin_s;
     if (t >= c.arm.stiffen_at_s) res.min_delay_margin_s = std::min(res.min_delay_margin_s, margin);
 

@@ -165,7 +165,7 @@ const robotsim::RobotState& RobotsimNode::Step(int64_t now_ns) {
     truth.d = arm.d;
     truth.m = arm.m;
     const admittance::StabilityReport rep = admittance::CheckStability(
-        set_.m, set_.d, k_d_, admittance::DecomposeArm(truth), sc.retuner.stability);
+        set_.m, set_.d, k_d_, truth, sc.retuner.stability);
     robotsim::ScenarioSample s;
     s.t_s = sim_time_s_;
     s.x = state_.position;
