@@ -1,6 +1,7 @@
 #include "stiffness/proposed_model.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <cmath>
 #include <sstream>
@@ -35,6 +36,8 @@ bool ProposedModelOptions::IsValid(std::string* why) const {
     return Fail(why, "min_manipulability", min_manipulability, "must be finite and >= 0");
   if (!(max_damping >= 0.0) || !std::isfinite(max_damping))
     return Fail(why, "max_damping", max_damping, "must be finite and >= 0");
+  if (!(max_endpoint_stiffness > 0.0) || !std::isfinite(max_endpoint_stiffness))
+    return Fail(why, "max_endpoint_stiffness", max_endpoint_stiffness, "must be finite and > 0");
   if (!(min_manipulability_6 >= 0.0) || !std::isfinite(min_manipulability_6))
     return Fail(why, "min_manipulability_6", min_manipulability_6, "must be finite and >= 0");
   if (!(max_damping_6 >= 0.0) || !std::isfinite(max_damping_6))
@@ -111,10 +114,19 @@ void EstimateProposed(const ProposedModel& model, const StiffnessInput& input,
     out->k6.setZero();
   }
   out->valid = true;
-  if (out->degraded)
+  const double k_max =
+      Eigen::SelfAdjointEigenSolver<Matrix3>(0.5 * (out->k + out->k.transpose()),
+                                             Eigen::EigenvaluesOnly)
+          .eigenvalues()(2);
+  if (!(k_max <= model.options.max_endpoint_stiffness)) {
+    out->degraded = true;
+    out->reason = "implausible endpoint stiffness above max_endpoint_stiffness (near-singular "
+                  "posture)";
+  } else if (out->degraded) {
     out->reason = "near-singular posture: damped pseudo-inverse";
-  else
+  } else {
     out->reason.clear();
+  }
 }
 
 }  // namespace tonus::stiffness

@@ -36,6 +36,11 @@ struct ProposedModelOptions {
   // Same two for the 6x7 geometric Jacobian (mixed units, m^3 rad^3 / m^0).
   double min_manipulability_6 = 1e-5;
   double max_damping_6 = 0.02;
+  // Largest plausible endpoint stiffness [N/m] (largest eigenvalue of sym(K_C)): several thousand
+  // N/m co-contracted (Gomi & Osu 1998; Perreault et al. 2004), the retuner's k_h_max. Above it
+  // the estimate is flagged degraded (valid = 0 downstream): near q_init the pseudo-inverse still
+  // amplifies K_J to 1e4-1e5 N/m at manipulabilities just above min_manipulability.
+  double max_endpoint_stiffness = 5000.0;
 
   bool IsValid(std::string* why) const;
 };

@@ -162,6 +162,37 @@ TEST(ProposedModel, NearSingularPostureIsBoundedContinuousAndDegraded) {
   EXPECT_TRUE(saw_degraded);
 }
 
+// Issue 13 / 12: noisy postures near q_init (manipulability just above min_manipulability) used to
+// give valid estimates of 1e4-1e5 N/m. No estimate trusted downstream exceeds the bound now.
+TEST(ProposedModel, NearInitialConfigurationNoTrustedImplausibleStiffness) {
+  ProposedModel model;
+  model.arm = arm::ArmParameters::ThesisSubject();
+  model.kbar_j = 40.0 * arm::JointMatrix::Identity();
+  ProposedWorkspace ws;
+  std::mt19937_64 rng(13);
+  std::normal_distribution<double> noise(0.0, 0.15);
+  int implausible = 0, trusted = 0;
+  for (int k = 0; k < 2000; ++k) {
+    arm::JointVector q = arm::InitialConfiguration();
+    for (int i = 0; i < arm::kNumJoints; ++i) q[i] += noise(rng);
+    StiffnessEstimate out;
+    EstimateProposed(model, {q, 1.0, Eigen::Vector3d::Zero()}, &ws, &out);
+    ASSERT_TRUE(out.valid);
+    const double k_max =
+        Eigen::SelfAdjointEigenSolver<Matrix3>(0.5 * (out.k + out.k.transpose())).eigenvalues()(2);
+    if (!out.degraded) {
+      ++trusted;
+      EXPECT_LE(k_max, model.options.max_endpoint_stiffness) << k;
+    } else if (out.reason.find("implausible") != std::string::npos) {
+      ++implausible;
+      EXPECT_GT(k_max, model.options.max_endpoint_stiffness);
+    }
+  }
+  EXPECT_GT(implausible, 20);  // the bound is what catches them (not the manipulability alone)
+  EXPECT_GT(trusted, 20);
+  std::printf("near q_init: %d trusted, %d implausible of 2000\n", trusted, implausible);
+}
+
 TEST(ProposedModel, NonFiniteInputIsRejectedWithAReason) {
   ProposedModel model;
   model.arm = arm::ArmParameters::ThesisSubject();
