@@ -1,10 +1,13 @@
 // Robot simulator tests: the admittance filter and delay, the minimum-jerk reference, the
 // time-domain loop against the analytic delay margin, and the closed-loop claims (a)-(c).
-#include "robotsim/scenario.hpp"
-
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "robotsim/scenario.hpp"
 
 namespace tonus::robotsim {
 namespace {
@@ -24,15 +27,17 @@ TEST(RobotSimTest, ConstantForceGivesVelocityForceOverDampingAfterTheDelay) {
   std::vector<Eigen::Vector3d> twin_x;
   for (int i = 0; i < 3000; ++i) {
     robot.Step(f, 2.0 * kI, 40.0 * kI, Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero());
-    twin_x.push_back(twin.Step(f, 2.0 * kI, 40.0 * kI, Eigen::Matrix3d::Zero(),
-                               Eigen::Vector3d::Zero()).position);
+    twin_x.push_back(
+        twin.Step(f, 2.0 * kI, 40.0 * kI, Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero())
+            .position);
   }
   EXPECT_NEAR((robot.state().velocity - f / 40.0).norm(), 0.0, 1e-9);  // tau = 0.05 s, 3 s run
   // Delay: the handle equals the twin (1-step delay) 19 steps earlier.
   EXPECT_NEAR((robot.state().position - twin_x[3000 - 1 - 19]).norm(), 0.0, 1e-12);
   // Free response of a first-order velocity mode: v(t) = F/D (1 - e^{-t D/M}); check 50 ms.
   AdmittanceRobot r2(c1);
-  for (int i = 0; i < 51; ++i) r2.Step(f, 2.0 * kI, 40.0 * kI, Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero());
+  for (int i = 0; i < 51; ++i)
+    r2.Step(f, 2.0 * kI, 40.0 * kI, Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero());
   const double expect = 10.0 / 40.0 * (1.0 - std::exp(-0.05 * 20.0));
   EXPECT_NEAR(r2.state().velocity.x(), expect, 0.01 * expect);  // backward Euler, 1 ms
 }
@@ -59,7 +64,8 @@ TEST(RobotSimTest, MinimumJerkReference) {
   EXPECT_NEAR(EvaluateArm(arm, 1.4).v_ref.norm(), 1.875 * (b - a).norm() / 0.8, 1e-9);
   // Velocity is the derivative of position (central difference).
   const double h = 1e-6;
-  const Eigen::Vector3d fd = (EvaluateArm(arm, 1.2 + h).x_ref - EvaluateArm(arm, 1.2 - h).x_ref) / (2 * h);
+  const Eigen::Vector3d fd =
+      (EvaluateArm(arm, 1.2 + h).x_ref - EvaluateArm(arm, 1.2 - h).x_ref) / (2 * h);
   EXPECT_NEAR((fd - EvaluateArm(arm, 1.2).v_ref).norm(), 0.0, 1e-6);
 }
 
@@ -82,8 +88,8 @@ TEST(RobotSimTest, TimeDomainInstabilityOnsetMatchesDelayMargin) {
   truth.d = base.arm.d_stiff;
   truth.m = base.arm.m_h;
   const double t_star =
-      admittance::CheckStability(base.fixed.m, base.fixed.d, Eigen::Matrix3d::Zero(),
-                                 truth, base.retuner.stability)
+      admittance::CheckStability(base.fixed.m, base.fixed.d, Eigen::Matrix3d::Zero(), truth,
+                                 base.retuner.stability)
           .delay_margin_s;
   ASSERT_GT(t_star, 0.01);
   ASSERT_LT(t_star, 0.08);
@@ -131,6 +137,87 @@ TEST(RobotSimTest, RetuningStableWhenArmStiffensFixedLowGrowsAndFixedHighIsHeavi
   std::printf("retuned rmsF %.3f growth %.3g | low growth %.3g | high rmsF %.3f\n",
               retuned.relaxed_rms_force_n, retuned.growth_ratio, low.growth_ratio,
               high.relaxed_rms_force_n);
+}
+
+// Issue 12: a 3-D arm (vertical stiffness 2000 N/m when stiff) whose stiffness has an
+// antisymmetric part within the retuner's asymmetry_max. The pre-issue-12 behaviour (per-axis law
+// on sym(K_H), per-axis check) is the fixed set below: its own check passes, the loop diverges.
+// The retuner (full 3-DOF check, damping raised for the coupling) stays stable.
+TEST(RobotSimTest, NonSymmetricArmPerAxisDesignDivergesRetunerStaysStable) {
+  ScenarioConfig cfg = DefaultScenario(ControllerKind::kRetuned);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d sym = r * Eigen::Vector3d(1500, 3000, 2000).asDiagonal() * r.transpose();
+  cfg.arm.k_relaxed = r * Eigen::Vector3d(250, 400, 1000).asDiagonal() * r.transpose();
+  // Search (deterministically) the direction of the curl part for a case the old check misses.
+  admittance::ParamSet old_set;
+  bool found = false;
+  for (int i = 0; i < 40 && !found; ++i) {
+    Eigen::Vector3d axis(std::cos(0.7 * i), std::sin(0.7 * i), std::cos(1.3 * i));
+    axis.normalize();
+    Eigen::Matrix3d skew;
+    skew << 0, -axis.z(), axis.y(), axis.z(), 0, -axis.x(), -axis.y(), axis.x(), 0;
+    const double asym = 0.45;  // ||K - K'|| / (2 ||K||), below asymmetry_max = 0.5
+    skew *= asym * sym.norm() / std::sqrt(1 - asym * asym) / skew.norm();
+    admittance::ArmImpedance truth;
+    truth.k = sym + skew;
+    truth.d = cfg.arm.d_stiff;
+    truth.m = cfg.arm.m_h;
+    const admittance::ArmAxes axes = admittance::DecomposeArm(truth);
+    Eigen::Vector3d m, d;
+    for (int k = 0; k < 3; ++k) {
+      const admittance::AxisTarget a =
+          admittance::LawForAxis(cfg.retuner, axes.k(k), axes.d(k), axes.m(k));
+      m(k) = a.m_d;
+      d(k) = a.d_d;
+    }
+    old_set.m = axes.basis * m.asDiagonal() * axes.basis.transpose();
+    old_set.d = axes.basis * d.asDiagonal() * axes.basis.transpose();
+    const auto old_rep = admittance::CheckStabilityPerAxis(
+        old_set.m, old_set.d, Eigen::Matrix3d::Zero(), axes, cfg.retuner.stability);
+    const auto full_rep = admittance::CheckStability(old_set.m, old_set.d, Eigen::Matrix3d::Zero(),
+                                                     truth, cfg.retuner.stability);
+    if (old_rep.ok && full_rep.delay_margin_s < 0.8 * cfg.robot.loop_delay_s) {
+      cfg.arm.k_stiff = truth.k;
+      found = true;
+      std::printf("curl case %d: per-axis T* %.1f ms, full T* %.1f ms\n", i,
+                  1e3 * old_rep.delay_margin_s, 1e3 * full_rep.delay_margin_s);
+    }
+  }
+  ASSERT_TRUE(found);
+  ScenarioConfig old_cfg = cfg;
+  old_cfg.controller = ControllerKind::kFixed;
+  old_cfg.fixed = old_set;
+  const ScenarioResult retuned = RunScenario(cfg);
+  const ScenarioResult old = RunScenario(old_cfg);
+  // With the retuner: stable at every step for the true arm (T* > T), bounded and decaying in
+  // every axis. Measured: the 0.2 s stiffening ramp outruns the comfort rate limits for ~18 ms
+  // (flagged no_stable_set_reachable, T* >= 40 ms > T throughout), and with T* ~ 1.5 T the
+  // critical mode decays slowly (late/early ~ 0.1), not at the rate of the symmetric scenario.
+  EXPECT_FALSE(retuned.diverged);
+  EXPECT_LT(retuned.growth_ratio, 0.2);
+  EXPECT_GT(retuned.min_delay_margin_s, cfg.robot.loop_delay_s);
+  EXPECT_LE(retuned.fallback_steps, 30);
+  EXPECT_TRUE(old.diverged || old.growth_ratio > 2.0) << old.growth_ratio;
+  for (int axis = 0; axis < 3; ++axis) {
+    double early = 0.0, late = 0.0;
+    for (const ScenarioSample& smp : retuned.samples) {
+      if (smp.t_s >= cfg.early_from_s && smp.t_s < cfg.early_to_s)
+        early = std::max(early, std::abs(smp.v(axis)));
+      if (smp.t_s >= cfg.late_from_s && smp.t_s < cfg.late_to_s)
+        late = std::max(late, std::abs(smp.v(axis)));
+    }
+    EXPECT_LT(late, 0.5 * early) << "axis " << axis;
+  }
+  // TONUS_FIGURE_DIR=DIR writes the two runs for docs/figures (see docs/admittance.md §6).
+  if (const char* dir = std::getenv("TONUS_FIGURE_DIR")) {
+    WriteScenarioCsv(std::string(dir) + "/curl_retuned.csv", retuned);
+    WriteScenarioCsv(std::string(dir) + "/curl_per_axis.csv", old);
+  }
+  std::printf(
+      "retuned growth %.3g min T* %.1f ms fallback %d | per-axis design growth %.3g "
+      "diverged %d\n",
+      retuned.growth_ratio, 1e3 * retuned.min_delay_margin_s, retuned.fallback_steps,
+      old.growth_ratio, old.diverged ? 1 : 0);
 }
 
 }  // namespace

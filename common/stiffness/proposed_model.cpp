@@ -97,12 +97,12 @@ void EstimateProposed(const ProposedModel& model, const StiffnessInput& input,
   arm::PointJacobian(ws->frames, endpoint, &ws->j3);
   out->endpoint = endpoint.position;
   out->c = SizeIndex(input.p, model.size_index);
-  ws->joint_stiffness = out->c * model.kbar_j -
-                        arm::GravityStiffness(model.arm, ws->frames, input.f0,
-                                              model.options.endpoint);
-  out->degraded = DampedPseudoInverse<3>(ws->j3, model.options.min_manipulability,
-                                         model.options.max_damping, &ws->pinv3,
-                                         &out->manipulability);
+  ws->joint_stiffness =
+      out->c * model.kbar_j -
+      arm::GravityStiffness(model.arm, ws->frames, input.f0, model.options.endpoint);
+  out->degraded =
+      DampedPseudoInverse<3>(ws->j3, model.options.min_manipulability, model.options.max_damping,
+                             &ws->pinv3, &out->manipulability);
   out->k.noalias() = ws->pinv3.transpose() * ws->joint_stiffness * ws->pinv3;
   if (model.options.compute_6x6) {
     arm::EndpointGeometricJacobian(ws->frames, model.options.endpoint, &ws->j6);
@@ -114,14 +114,14 @@ void EstimateProposed(const ProposedModel& model, const StiffnessInput& input,
     out->k6.setZero();
   }
   out->valid = true;
-  const double k_max =
-      Eigen::SelfAdjointEigenSolver<Matrix3>(0.5 * (out->k + out->k.transpose()),
-                                             Eigen::EigenvaluesOnly)
-          .eigenvalues()(2);
+  const double k_max = Eigen::SelfAdjointEigenSolver<Matrix3>(0.5 * (out->k + out->k.transpose()),
+                                                              Eigen::EigenvaluesOnly)
+                           .eigenvalues()(2);
   if (!(k_max <= model.options.max_endpoint_stiffness)) {
     out->degraded = true;
-    out->reason = "implausible endpoint stiffness above max_endpoint_stiffness (near-singular "
-                  "posture)";
+    out->reason =
+        "implausible endpoint stiffness above max_endpoint_stiffness (near-singular "
+        "posture)";
   } else if (out->degraded) {
     out->reason = "near-singular posture: damped pseudo-inverse";
   } else {

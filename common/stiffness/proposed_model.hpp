@@ -23,7 +23,7 @@ using Matrix6 = Eigen::Matrix<double, 6, 6>;
 
 struct ProposedModelOptions {
   arm::Endpoint endpoint = arm::Endpoint::kPalm;  // where K_C acts (spec §2.1 default: palm)
-  bool compute_6x6 = false;                        // also the 6x6 from the geometric Jacobian
+  bool compute_6x6 = false;                       // also the 6x6 from the geometric Jacobian
   // Manipulability sqrt(det(J J^T)) of the 3x7 position Jacobian [m^3] below which the
   // pseudo-inverse is damped and the estimate flagged degraded. The thesis' trial postures have
   // 0.021-0.054 m^3; q_init itself is singular (0: joints 1 and 3 aligned, no horizontal shoulder
@@ -57,14 +57,14 @@ struct ProposedModel {
 
 struct StiffnessInput {
   arm::JointVector q = arm::JointVector::Zero();  // [rad]
-  double p = 0.0;                                  // co-activation index (eq. 3.20)
-  Eigen::Vector3d f0 = Eigen::Vector3d::Zero();    // handle force on the hand [N, base frame]
+  double p = 0.0;                                 // co-activation index (eq. 3.20)
+  Eigen::Vector3d f0 = Eigen::Vector3d::Zero();   // handle force on the hand [N, base frame]
 };
 
 struct StiffnessEstimate {
-  bool valid = false;       // false: input rejected, `reason` says why, matrices are zero
-  bool degraded = false;    // near a singular posture: damped pseudo-inverse used
-  std::string reason;       // empty when valid and not degraded
+  bool valid = false;            // false: input rejected, `reason` says why, matrices are zero
+  bool degraded = false;         // near a singular posture: damped pseudo-inverse used
+  std::string reason;            // empty when valid and not degraded
   Matrix3 k = Matrix3::Zero();   // translational endpoint stiffness [N/m], base frame
   Matrix6 k6 = Matrix6::Zero();  // 6x6 (if computed): [N/m, N/rad; N m/m, N m/rad]
   double c = 1.0;                // c(p)

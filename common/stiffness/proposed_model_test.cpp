@@ -106,7 +106,8 @@ TEST(ProposedModel, GravityTermMatchesFiniteDifferenceOracle) {
       arm::ArmFrames plus, minus;
       arm::ForwardKinematics(model.arm, q + dq, &plus);
       arm::ForwardKinematics(model.arm, q - dq, &minus);
-      g.col(k) = (arm::GravityTorque(model.arm, plus) - arm::GravityTorque(model.arm, minus)) / (2 * h);
+      g.col(k) =
+          (arm::GravityTorque(model.arm, plus) - arm::GravityTorque(model.arm, minus)) / (2 * h);
       j.col(k) = (plus.palm() - minus.palm()) / (2 * h);
     }
     const Eigen::Matrix<double, 7, 3> pinv = j.transpose() * (j * j.transpose()).inverse();
