@@ -135,6 +135,10 @@ bool RetunerConfig::IsValid(std::string* why) const {
     msg << "retuner.max_future_stamp_s = " << max_future_stamp_s << " must be >= 0";
   } else if (!std::isfinite(k_h_min) || k_h_min > 0.0) {
     msg << "retuner.k_h_min = " << k_h_min << " must be finite and <= 0";
+  } else if (!std::isfinite(unmeasured_stiffness_floor) || unmeasured_stiffness_floor < 0.0 ||
+             unmeasured_stiffness_floor > k_h_max) {
+    msg << "retuner.unmeasured_stiffness_floor = " << unmeasured_stiffness_floor
+        << " must be in [0, k_h_max = " << k_h_max << "]";
   } else if (!(asymmetry_max >= 0.0 && asymmetry_max <= 1.0)) {
     msg << "retuner.asymmetry_max = " << asymmetry_max << " must be in [0, 1]";
   } else {
@@ -393,6 +397,7 @@ Retuner::Retuner(const RetunerConfig& config) : config_(config) {
   ref_full_.k = config_.k_h_max * Eigen::Matrix3d::Identity();
   ref_full_.d = config_.d_h_max * Eigen::Matrix3d::Identity();
   ref_full_.m = config_.m_h_max * Eigen::Matrix3d::Identity();
+  ref_floored_ = ref_full_;
   last_.m_d = conservative_.m;
   last_.d_d = conservative_.d;
   last_.k_d = k_d_;
@@ -401,6 +406,14 @@ Retuner::Retuner(const RetunerConfig& config) : config_(config) {
 StabilityReport Retuner::Check(const ParamSet& set) const {
   if (checked_valid_ && set.m == checked_set_.m && set.d == checked_set_.d) return checked_report_;
   checked_report_ = CheckStability(set.m, set.d, k_d_, ref_full_, config_.stability);
+  if (checked_report_.ok && config_.unmeasured_stiffness_floor > 0.0) {
+    // Must also hold for the arm as stiff as the floor where the calibration cannot see.
+    const StabilityReport floored =
+        CheckStability(set.m, set.d, k_d_, ref_floored_, config_.stability);
+    if (!floored.ok || floored.delay_margin_s < checked_report_.delay_margin_s) {
+      checked_report_ = floored;
+    }
+  }
   checked_set_ = set;
   checked_valid_ = true;
   return checked_report_;
@@ -409,11 +422,17 @@ StabilityReport Retuner::Check(const ParamSet& set) const {
 void Retuner::AcceptEstimate(const ArmImpedance& est) {
   ref_full_ = CheckedArm(est);
   checked_valid_ = false;
-  ref_arm_ = DecomposeArm(ref_full_);
+  ref_floored_ = ref_full_;
+  const double k_zz = ref_full_.k(2, 2);
+  if (k_zz < config_.unmeasured_stiffness_floor) {
+    ref_floored_.k(2, 2) += config_.unmeasured_stiffness_floor - k_zz;
+  }
+  // The law designs for the floored arm (more damping where the data cannot see).
+  ref_arm_ = DecomposeArm(ref_floored_);
   has_ref_ = true;
   ref_source_stamp_ns_ = est.source_stamp_ns;
   double beta = 0.0;
-  target_ = LawTarget(config_, ref_full_, ref_arm_, &target_feasible_, &beta);
+  target_ = LawTarget(config_, ref_floored_, ref_arm_, &target_feasible_, &beta);
 }
 
 AdmittanceCommand Retuner::Step(int64_t now_ns, const std::optional<ArmImpedance>& estimate,

@@ -53,6 +53,15 @@ struct RetunerConfig {
   double m_h_max = 4.0;        // kg, largest plausible mass eigenvalue
   double asymmetry_max = 0.5;  // 1, ||K - K'||_F / (2 ||K||_F) above this is invalid
 
+  // --- unknown is not soft (issue 12) ---
+  // The planar calibration trials do not constrain the vertical endpoint stiffness (shoulder
+  // frame z): the estimate's K_zz is ~0 because Kbar_J is 0 for the joints the trials cannot
+  // see, not because the arm is soft. Along z the law designs for at least this stiffness, and
+  // every set must pass the check both for the estimate and for the estimate stiffened to the
+  // floor along z. 0 disables. 2000 N/m: the middle of the 1000-3000 N/m vertical endpoint
+  // stiffness range issue 12 asks the closed loop to cover (see docs/admittance.md §2).
+  double unmeasured_stiffness_floor = 2000.0;  // N/m
+
   bool IsValid(std::string* why) const;
 };
 
@@ -146,8 +155,9 @@ class Retuner {
   ParamSet conservative_;
   ParamSet target_;
   bool target_feasible_ = true;
-  ArmAxes ref_arm_;        // latest accepted estimate's principal axes (the law's design)
-  ArmImpedance ref_full_;  // latest accepted estimate, full; envelope corner before any
+  ArmAxes ref_arm_;           // latest accepted estimate's principal axes (the law's design)
+  ArmImpedance ref_full_;     // latest accepted estimate, full; envelope corner before any
+  ArmImpedance ref_floored_;  // the same, stiffened to unmeasured_stiffness_floor along z
   bool has_ref_ = false;
   int64_t ref_source_stamp_ns_ = 0;
   Eigen::Matrix3d k_d_ = Eigen::Matrix3d::Zero();

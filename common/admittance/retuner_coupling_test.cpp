@@ -133,5 +133,51 @@ TEST(RetunerCouplingTest, EveryPublishedAdaptiveSetIsStableForTheFullArm) {
   EXPECT_GT(swept, 200);
 }
 
+// Unknown is not soft: the planar calibration gives K_zz ~ 0. With the floor the converged set is
+// stable for a real vertical stiffness of 1000-3000 N/m; without it (pre-issue-12: z at D_min)
+// it is not stable at 3000 N/m.
+TEST(RetunerCouplingTest, UnmeasuredVerticalDirectionIsNotSoft) {
+  auto converge = [](const RetunerConfig& c, const ArmImpedance& est) {
+    Retuner ret(c);
+    AdmittanceCommand cmd;
+    for (int64_t k = 0; k < 3000; ++k) {
+      const int64_t now = k * kMs;
+      std::optional<ArmImpedance> e;
+      if (k % 10 == 0) {
+        e = est;
+        e->stamp_ns = e->source_stamp_ns = now;
+      }
+      cmd = ret.Step(now, e);
+    }
+    return cmd;
+  };
+  ArmImpedance planar;  // what the calibration sees: stiff in the plane, nothing vertical
+  planar.k << 600, 150, 0, 150, 900, 0, 0, 0, 0;
+  planar.d = 12.0 * Eigen::Matrix3d::Identity();
+  planar.m = 1.5 * Eigen::Matrix3d::Identity();
+  planar.valid = true;
+  RetunerConfig with_floor;
+  RetunerConfig without = with_floor;
+  without.unmeasured_stiffness_floor = 0.0;
+  const AdmittanceCommand a = converge(with_floor, planar);
+  const AdmittanceCommand b = converge(without, planar);
+  ASSERT_EQ(a.mode, Mode::kAdaptive);
+  ASSERT_EQ(b.mode, Mode::kAdaptive);
+  EXPECT_NEAR(b.d_d(2, 2), without.d_min, 1e-6);  // today: D_min along z
+  EXPECT_GT(a.d_d(2, 2), 3.0 * with_floor.d_min);
+  const double t = with_floor.stability.loop_delay_s;
+  for (double k_zz : {1000.0, 2000.0, 3000.0}) {
+    ArmImpedance real = planar;
+    real.k(2, 2) = k_zz;
+    const double t_a = IndependentMargin(a.m_d, a.d_d, a.k_d, real);
+    const double t_b = IndependentMargin(b.m_d, b.d_d, b.k_d, real);
+    std::printf("K_zz %.0f N/m: T* with floor %.1f ms (D_zz %.1f), without %.1f ms (D_zz %.1f)\n",
+                k_zz, 1e3 * t_a, a.d_d(2, 2), 1e3 * t_b, b.d_d(2, 2));
+    EXPECT_GT(t_a, t) << k_zz;  // stable for the real vertical arm in the whole range
+    if (k_zz <= 2000.0) EXPECT_GE(t_a, 1.5 * t) << k_zz;
+    if (k_zz == 3000.0) EXPECT_LT(t_b, t);  // the pre-issue-12 set is unstable there
+  }
+}
+
 }  // namespace
 }  // namespace tonus::admittance

@@ -212,7 +212,13 @@ TEST(RetunerPropertyTest, RandomEstimateStreamsNeverBreakInvariants) {
     // Stability against the accepted arm (envelope arm before any).
     // The exact check costs ~0.3 ms: recomputed here on every 3rd step and every flagged one.
     if (has_accepted && (k % 3 == 0 || !cmd.stability_ok)) {
-      const StabilityReport rep = CheckStability(cmd.m_d, cmd.d_d, cmd.k_d, accepted, c.stability);
+      StabilityReport rep = CheckStability(cmd.m_d, cmd.d_d, cmd.k_d, accepted, c.stability);
+      // ... and the same arm stiffened to the unmeasured-direction floor along z.
+      ArmImpedance floored = accepted;
+      floored.k(2, 2) = std::max(floored.k(2, 2), c.unmeasured_stiffness_floor);
+      const StabilityReport rep_floor =
+          CheckStability(cmd.m_d, cmd.d_d, cmd.k_d, floored, c.stability);
+      rep.ok = rep.ok && rep_floor.ok;
       ASSERT_EQ(rep.ok, cmd.stability_ok) << k;
       if (!rep.ok) {
         // Only allowed as the flagged reaction to an arm that outran the rate limits.

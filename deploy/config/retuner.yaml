@@ -36,6 +36,8 @@ retuner:
   d_h_max:                100.0    # N s/m, largest plausible damping eigenvalue
   m_h_max:                4.0      # kg, largest plausible mass eigenvalue
   asymmetry_max:          0.5      # 1, ||K - K'||_F / (2 ||K||_F) above this is invalid
+  unmeasured_stiffness_floor: 2000.0  # N/m, least vertical (z) stiffness designed/checked for:
+                                      # the planar calibration cannot see z (0 disables)
   stability:
     loop_delay_s: 0.03          # s, total actuation + measurement delay of the robot loop (per robot!)
     delay_margin_factor: 1.5    # 1, required delay margin T* >= 1.5 T (50 % delay uncertainty)

@@ -14,6 +14,9 @@ compute_6x6: false
 # given in the sensor frame). A robot state older than max_wrench_age_s makes the estimate invalid.
 use_robot_wrench: false
 max_wrench_age_s: 0.05        # s (5 periods at 100 Hz)
+# Robot base -> arm base (shoulder) rotation (x, y, z, w), v_arm = R v_robot: f0 is rotated by it.
+# Must equal posture.yaml's robot_base_to_shoulder_rotation.
+robot_base_to_shoulder_rotation: [0, 0, 0, 1]
 # Calibration YAML to use instead of the `calibration` topic ("" = wait for the topic, which is
 # transient local: a late-started service still gets it). --calibration FILE overrides this.
 calibration_file: ""

@@ -37,6 +37,7 @@ void ReadRetunerConfig(tonus::config::ConfigReader& r, tonus::admittance::Retune
       {"d_h_max", &c->d_h_max},
       {"m_h_max", &c->m_h_max},
       {"asymmetry_max", &c->asymmetry_max},
+      {"unmeasured_stiffness_floor", &c->unmeasured_stiffness_floor},
       {"stability.loop_delay_s", &c->stability.loop_delay_s},
       {"stability.delay_margin_factor", &c->stability.delay_margin_factor},
       {"stability.max_hf_gain", &c->stability.max_hf_gain},
@@ -52,8 +53,7 @@ int main(int argc, char** argv) {
       argc, argv, "retuner",
       "Variable-admittance retuner (spec 2.10): arm/impedance -> controller/admittance, stepped "
       "at the servo rate, fail-safe on stale estimates or a lost estimator.",
-      nullptr,
-      [&](const service::ServiceContext& ctx) {
+      nullptr, [&](const service::ServiceContext& ctx) {
         retuner_service::RetunerNodeConfig config;
         auto reader = ctx.OpenConfig();
         reader.Number("servo_rate_hz", &config.servo_rate_hz);

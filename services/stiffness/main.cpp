@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
         reader.Bool("compute_6x6", &config.compute_6x6);
         reader.Bool("use_robot_wrench", &config.use_robot_wrench);
         reader.Number("max_wrench_age_s", &config.max_wrench_age_s);
+        reader.Numbers("robot_base_to_shoulder_rotation", &config.robot_base_to_shoulder_rotation);
         reader.Number("pairing.max_hold_s", &config.max_hold_s);
         reader.Number("pairing.max_coactivation_age_s", &config.max_coactivation_age_s);
         reader.Integer("pairing.pending_capacity", &config.pending_capacity);
@@ -42,8 +43,8 @@ int main(int argc, char** argv) {
         std::optional<calibration::CalibrationFile> cal;
         if (!calibration_path.empty()) cal = calibration::LoadCalibration(calibration_path);
         auto transport = ctx.MakeTransport();
-        stiffness_service::StiffnessNode node(config, *transport,
-                                              ctx.Endpoint<msg::ArmStiffness>(), std::move(cal));
+        stiffness_service::StiffnessNode node(config, *transport, ctx.Endpoint<msg::ArmStiffness>(),
+                                              std::move(cal));
         return node.Run(ctx.shutdown());
       });
 }

@@ -38,7 +38,7 @@ class StampRing {
       return;
     }
     if (size_ == ring_.size()) {
-      if (pos == 0) return;  // older than all kept samples of a full ring
+      if (pos == 0) return;                // older than all kept samples of a full ring
       head_ = (head_ + 1) % ring_.size();  // drop the oldest
       --size_;
       --pos;

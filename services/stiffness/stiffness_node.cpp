@@ -15,6 +15,13 @@ bool StiffnessNodeConfig::IsValid(std::string* why) const {
   std::ostringstream m;
   if (!(std::isfinite(max_wrench_age_s) && max_wrench_age_s > 0))
     m << "max_wrench_age_s = " << max_wrench_age_s << " must be > 0";
+  else if (const double n =
+               std::sqrt(robot_base_to_shoulder_rotation[0] * robot_base_to_shoulder_rotation[0] +
+                         robot_base_to_shoulder_rotation[1] * robot_base_to_shoulder_rotation[1] +
+                         robot_base_to_shoulder_rotation[2] * robot_base_to_shoulder_rotation[2] +
+                         robot_base_to_shoulder_rotation[3] * robot_base_to_shoulder_rotation[3]);
+           !(std::abs(n - 1.0) <= 1e-6))
+    m << "robot_base_to_shoulder_rotation norm = " << n << " must be 1 (within 1e-6)";
   else if (!(std::isfinite(max_hold_s) && max_hold_s >= 0 && max_hold_s <= 10))
     m << "pairing.max_hold_s = " << max_hold_s << " must be in [0, 10] s";
   else if (!(std::isfinite(max_coactivation_age_s) && max_coactivation_age_s > 0))
@@ -100,8 +107,8 @@ std::size_t StiffnessNode::ProcessPending() {
     while (calibration_sub_->Take(&c)) {
       if (estimator_ != nullptr && c.version == calibration_version_) continue;  // re-sent
       calibration_version_ = c.version;
-      ApplyCalibration(calibration::FromMessage(c), "topic (version " +
-                                                        std::to_string(c.version) + ")");
+      ApplyCalibration(calibration::FromMessage(c),
+                       "topic (version " + std::to_string(c.version) + ")");
     }
   }
   coactivation_sub_->Drain([this](const msg::Coactivation& c) { coactivations_.Insert(c); });
@@ -183,9 +190,10 @@ void StiffnessNode::Emit(const msg::ArmPosture& posture) {
       if (s->wrench_frame == static_cast<uint8_t>(msg::WrenchFrame::kSensor)) {
         const Eigen::Quaterniond q(s->orientation[3], s->orientation[0], s->orientation[1],
                                    s->orientation[2]);
-        f = q.normalized() * f;  // sensor frame = end-effector frame -> base frame
+        f = q.normalized() * f;  // sensor frame = end-effector frame -> robot base frame
       }
-      input.f0 = f;
+      const auto& r = config_.robot_base_to_shoulder_rotation;
+      input.f0 = Eigen::Quaterniond(r[3], r[0], r[1], r[2]) * f;  // robot base -> shoulder frame
     }
   }
   out.p = input.p;

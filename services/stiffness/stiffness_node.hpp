@@ -4,6 +4,7 @@
 // One worker thread; ProcessPending() is the synchronous step the unit tests drive.
 // Pairing of posture and coactivation: see stamp_ring.hpp and docs/services-control.md.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -26,26 +27,30 @@ struct StiffnessNodeConfig {
   // before the posture stamp (wrench[0..2], rotated to the base frame if in the sensor frame).
   bool use_robot_wrench = false;
   double max_wrench_age_s = 0.05;  // s, older robot state -> stiffness invalid (with the wrench)
+  // Rotation robot base -> arm base (shoulder) frame, quaternion (x, y, z, w), v_arm = R v_robot:
+  // the same transform as posture.yaml's robot_base_to_shoulder_rotation (set both). f0 is the
+  // robot's force rotated by it into the frame K_C is computed in (spec §2.1).
+  std::array<double, 4> robot_base_to_shoulder_rotation{0, 0, 0, 1};
   // Pairing: a posture waits at most this long (sensor time: newest posture stamp - its stamp)
   // for the coactivation stream to pass its stamp; then it is paired with what there is.
   double max_hold_s = 0.2;
   // s, the paired coactivation may be at most this much older than the posture (else invalid).
   double max_coactivation_age_s = 0.1;
-  int pending_capacity = 64;       // postures held at most (50 Hz x 0.2 s = 10; room for bursts)
-  int coactivation_ring = 4096;    // coactivation samples kept (200 Hz: 20 s; a lossless replay
-                                   // releases ~5 s of them at once after the MVC phase)
-  int robot_state_ring = 512;      // robot states kept (for use_robot_wrench)
+  int pending_capacity = 64;     // postures held at most (50 Hz x 0.2 s = 10; room for bursts)
+  int coactivation_ring = 4096;  // coactivation samples kept (200 Hz: 20 s; a lossless replay
+                                 // releases ~5 s of them at once after the MVC phase)
+  int robot_state_ring = 512;    // robot states kept (for use_robot_wrench)
   bool IsValid(std::string* why) const;
 };
 
 struct StiffnessNodeCounters {
-  uint64_t postures = 0;             // posture samples taken
-  uint64_t published = 0;            // stiffness messages published
-  uint64_t published_invalid = 0;    // ... of which valid = false
+  uint64_t postures = 0;                // posture samples taken
+  uint64_t published = 0;               // stiffness messages published
+  uint64_t published_invalid = 0;       // ... of which valid = false
   uint64_t dropped_no_calibration = 0;  // postures released before any calibration
-  uint64_t calibrations = 0;         // calibrations applied
+  uint64_t calibrations = 0;            // calibrations applied
   uint64_t rejected_calibrations = 0;
-  uint64_t timed_out_pairs = 0;      // postures released by max_hold_s, not by completeness
+  uint64_t timed_out_pairs = 0;  // postures released by max_hold_s, not by completeness
   uint64_t publish_failures = 0;
 };
 

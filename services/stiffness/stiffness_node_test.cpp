@@ -2,15 +2,17 @@
 // the same (q, p) bit for bit; the pairing rule is independent of how the topics interleave;
 // nothing is published before a calibration; invalid inputs give valid = false.
 
+#include "services/stiffness/stiffness_node.hpp"
+
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <random>
 #include <vector>
 
 #include "dds/in_memory_transport.hpp"
 #include "services/calibration/calibration_message.hpp"
-#include "services/stiffness/stiffness_node.hpp"
 
 namespace tonus::stiffness_service {
 namespace {
@@ -95,15 +97,23 @@ std::vector<msg::ArmStiffness> RunStream(const Stream& s, Order order, uint64_t 
   while (ip < s.postures.size() || ic < s.coactivations.size()) {
     int64_t offset = 0;  // ns: a posture is sent once the coactivations reach its stamp + offset
     switch (order) {
-      case Order::kBySensorTime: offset = 0; break;
-      case Order::kPosturesAhead: offset = -150'000'000; break;
-      case Order::kCoactivationsAhead: offset = 150'000'000; break;
-      case Order::kRandomSkew: offset = skew(rng); break;
+      case Order::kBySensorTime:
+        offset = 0;
+        break;
+      case Order::kPosturesAhead:
+        offset = -150'000'000;
+        break;
+      case Order::kCoactivationsAhead:
+        offset = 150'000'000;
+        break;
+      case Order::kRandomSkew:
+        offset = skew(rng);
+        break;
     }
-    const bool take_posture =
-        ic >= s.coactivations.size() ||
-        (ip < s.postures.size() && s.postures[ip].stamp_ns + offset <= s.coactivations[ic].stamp_ns);
-  if (take_posture) {
+    const bool take_posture = ic >= s.coactivations.size() ||
+                              (ip < s.postures.size() &&
+                               s.postures[ip].stamp_ns + offset <= s.coactivations[ic].stamp_ns);
+    if (take_posture) {
       h.posture_pub->Publish(s.postures[ip++]);
     } else {
       h.coact_pub->Publish(s.coactivations[ic++]);
@@ -152,6 +162,56 @@ TEST(StiffnessNode, PublishesExactlyWhatTheEstimatorGivesForTheSameInput) {
     valid += m.valid ? 1 : 0;
   }
   EXPECT_GT(valid, 50);  // the postures are reachable and well-conditioned
+}
+
+// Issue 12 frames: the robot's wrench is in the robot base frame; f0 must be the same physical
+// force in the shoulder frame. A non-identity robot_base_to_shoulder_rotation with the wrench
+// expressed in the robot frame gives the same stiffness as the identity case with the wrench
+// rotated by hand.
+TEST(StiffnessNode, RobotWrenchIsRotatedIntoTheShoulderFrame) {
+  std::mt19937_64 rng(606);
+  const Stream s = MakeStream(20, rng);
+  const Eigen::Quaterniond r = Eigen::Quaterniond(Eigen::AngleAxisd(
+      0.9, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()));  // v_shoulder = r v_robot
+  const Eigen::Vector3d f_shoulder(12.0, -7.0, 25.0);       // N, the physical force
+  const Eigen::Vector3d f_robot = r.conjugate() * f_shoulder;
+  auto run = [&](const Eigen::Quaterniond& rot, const Eigen::Vector3d& f) {
+    StiffnessNodeConfig config;
+    config.use_robot_wrench = true;
+    config.robot_base_to_shoulder_rotation = {rot.x(), rot.y(), rot.z(), rot.w()};
+    Harness h(config, calibration::LoadCalibration(kCalibration));
+    auto robot_pub = h.transport.CreatePublisher<msg::RobotState>();
+    for (const auto& c : s.coactivations) h.coact_pub->Publish(c);
+    for (const auto& p : s.postures) {
+      msg::RobotState st;
+      st.stamp_ns = st.source_stamp_ns = p.stamp_ns;
+      st.wrench = {f.x(), f.y(), f.z(), 0, 0, 0};
+      robot_pub->Publish(st);
+      h.posture_pub->Publish(p);
+      h.node->ProcessPending();
+    }
+    h.node->ProcessPending();
+    return h.Outputs();
+  };
+  const auto rotated = run(r, f_robot);
+  const auto identity = run(Eigen::Quaterniond::Identity(), f_shoulder);
+  const auto no_force = run(Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero());
+  ASSERT_EQ(rotated.size(), identity.size());
+  ASSERT_EQ(rotated.size(), no_force.size());
+  int valid = 0, differs = 0;
+  for (std::size_t i = 0; i < rotated.size(); ++i) {
+    ASSERT_EQ(rotated[i].valid, identity[i].valid) << i;
+    if (!rotated[i].valid) continue;
+    ++valid;
+    double diff = 0.0;
+    for (std::size_t j = 0; j < 9; ++j) {
+      EXPECT_NEAR(rotated[i].k[j], identity[i].k[j], 1e-9 * (1 + std::abs(identity[i].k[j]))) << i;
+      diff = std::max(diff, std::abs(identity[i].k[j] - no_force[i].k[j]));
+    }
+    if (diff > 1e-3) ++differs;  // the force matters (G(q) term), so the test can fail
+  }
+  EXPECT_GT(valid, 10);
+  EXPECT_EQ(differs, valid);
 }
 
 TEST(StiffnessNode, PairingDoesNotDependOnTopicInterleaving) {
@@ -228,7 +288,7 @@ TEST(StiffnessNode, ReleasesAfterMaxHoldWhenCoactivationStops) {
   h.posture_pub->Publish(late);
   h.node->ProcessPending();
   out = h.Outputs();
-  ASSERT_EQ(out.size(), 6u);  // 1.08 ... 1.18 s
+  ASSERT_EQ(out.size(), 6u);   // 1.08 ... 1.18 s
   EXPECT_TRUE(out[0].valid);   // coactivation 90 ms old
   EXPECT_FALSE(out[1].valid);  // 110 ms old: stale
   EXPECT_EQ(h.node->counters().timed_out_pairs, 10u);
