@@ -146,6 +146,9 @@ class Retuner {
   const ArmAxes& reference_axes() const { return ref_arm_; }       // principal axes the law uses
   const ArmImpedance& reference_arm() const { return ref_full_; }  // full arm the checks use
   bool has_reference_arm() const { return has_ref_; }
+  // The check every published set passes: against the reference arm and, with
+  // unmeasured_stiffness_floor > 0, the same arm stiffened to the floor along z.
+  StabilityReport CheckSet(const ParamSet& set) const { return Check(set); }
 
  private:
   void AcceptEstimate(const ArmImpedance& est);

@@ -54,6 +54,7 @@ TEST(RetunerConfigTest, DefaultsValidAndErrorsNameTheField) {
 
 TEST(RetunerLawTest, MoreDampingAlongStifferAxesAndTargetPassesCheck) {
   RetunerConfig c;
+  c.unmeasured_stiffness_floor = 0.0;  // the per-axis law and its axes alone (floor: coupling test)
   double prev_d = 0.0;
   for (double k = 0; k <= 5000; k += 250) {
     const AxisTarget t = LawForAxis(c, k, 15.0, 1.5);
@@ -251,6 +252,7 @@ TEST(RetunerPropertyTest, RandomEstimateStreamsNeverBreakInvariants) {
 
 TEST(RetunerFallbackTest, StaleEntersWithinDeadlinePlusOneStepRampsAndResumes) {
   RetunerConfig c;
+  c.unmeasured_stiffness_floor = 0.0;  // a relaxed arm gets little damping (floor tested elsewhere)
   Retuner ret(c);
   const int64_t step = 1 * kMs;
   const Eigen::Matrix3d id = Eigen::Matrix3d::Identity();

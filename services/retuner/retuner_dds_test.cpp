@@ -88,7 +88,7 @@ TEST(RetunerDds, FallbackWhenTheEstimatorDiesAndAdaptiveWhenItReturns) {
   auto sub = transport.CreateSubscriber<tonus::msg::AdmittanceCommand>();
 
   const std::vector<std::string> common = {"--domain", std::to_string(kDomain), "--profiles",
-                                           kProfiles, "--log-level", "info"};
+                                           kProfiles,  "--log-level",           "info"};
   std::vector<std::string> retuner_args = {kBin + "/tonus-retuner"};
   retuner_args.insert(retuner_args.end(), common.begin(), common.end());
   std::vector<std::string> pub_args = {kBin + "/../tests/retuner_test_impedance_pub"};

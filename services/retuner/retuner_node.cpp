@@ -70,7 +70,8 @@ void RetunerNode::DrainEvents() {
   dds::StatusEvent ev;
   while (transport_.events().TryPop(&ev)) {
     if (ev.topic.View() != impedance_sub_->topic()) {
-      if (ev.kind == dds::StatusKind::kIncompatibleQos || ev.kind == dds::StatusKind::kQueueOverflow)
+      if (ev.kind == dds::StatusKind::kIncompatibleQos ||
+          ev.kind == dds::StatusKind::kQueueOverflow)
         spdlog::warn("{} on {}", dds::ToString(ev.kind), ev.topic.View());
       continue;
     }
@@ -94,7 +95,8 @@ void RetunerNode::DrainEvents() {
         }
         break;
       case dds::StatusKind::kIncompatibleQos:
-        spdlog::error("incompatible QoS on {}: the estimator's writer cannot match", ev.topic.View());
+        spdlog::error("incompatible QoS on {}: the estimator's writer cannot match",
+                      ev.topic.View());
         break;
       default:
         break;  // matched / regained: the next sample clears the flags
@@ -165,9 +167,7 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
         ++counters_.segment_limited;
         Put(now_set.m, &out.m_d);
         Put(now_set.d, &out.d_d);
-        const admittance::StabilityReport rep =
-            admittance::CheckStability(now_set.m, now_set.d, last_cmd_.k_d,
-                                       retuner_.reference_arm(), config_.retuner.stability);
+        const admittance::StabilityReport rep = retuner_.CheckSet({now_set.m, now_set.d});
         double margin = rep.delay_margin_ratio - config_.retuner.stability.delay_margin_factor;
         if (!std::isfinite(margin)) margin = 1e6;
         margin = std::min(margin, 1e6);
@@ -228,7 +228,8 @@ msg::AdmittanceCommand RetunerNode::ToMessage(const admittance::AdmittanceComman
   std::string reason = adaptive ? "adaptive" : admittance::ToString(cmd.mode);
   if (cmd.reason != admittance::Reason::kNone) {
     reason += std::string(" ") + admittance::ToString(cmd.reason);
-    if (cmd.reason_text != nullptr && *cmd.reason_text != '\0') reason += std::string(": ") + cmd.reason_text;
+    if (cmd.reason_text != nullptr && *cmd.reason_text != '\0')
+      reason += std::string(": ") + cmd.reason_text;
   }
   out.reason.Set(reason);
   // T*/T - delay_margin_factor: > 0 when the delay-margin condition holds with its factor; forced
@@ -252,8 +253,8 @@ double RetunerNode::SegmentPassivity(const PublishedSet& a, const PublishedSet& 
 
 int RetunerNode::Run(service::ShutdownFlag shutdown) {
   using clock = std::chrono::steady_clock;
-  const auto period = std::chrono::nanoseconds(
-      static_cast<int64_t>(std::llround(1e9 / config_.servo_rate_hz)));
+  const auto period =
+      std::chrono::nanoseconds(static_cast<int64_t>(std::llround(1e9 / config_.servo_rate_hz)));
   auto next = clock::now();
   while (!shutdown.requested()) {
     next += period;
@@ -268,7 +269,8 @@ int RetunerNode::Run(service::ShutdownFlag shutdown) {
   publisher_->WaitForAcknowledgments(std::chrono::milliseconds(200));
   spdlog::info(
       "steps {}, published {}, impedances {} ({} superseded), deadline events {}, lost events {}, "
-      "overruns {}, unstable steps {}, limited segments {} (unstable {}), min segment passivity {} N s/m",
+      "overruns {}, unstable steps {}, limited segments {} (unstable {}), min segment passivity {} "
+      "N s/m",
       counters_.steps, counters_.published, counters_.impedances, counters_.impedances_skipped,
       counters_.deadline_events, counters_.lost_events, counters_.overruns,
       counters_.unstable_steps, counters_.segment_limited, counters_.unstable_published,

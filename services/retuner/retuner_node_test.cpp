@@ -3,6 +3,8 @@
 // unmatched events and when estimates stop or turn invalid; back to adaptive when they resume;
 // every published set within the bounds; the interpolated segments passive.
 
+#include "services/retuner/retuner_node.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -11,7 +13,6 @@
 #include <vector>
 
 #include "dds/in_memory_transport.hpp"
-#include "services/retuner/retuner_node.hpp"
 
 namespace tonus::retuner_service {
 namespace {
@@ -39,7 +40,8 @@ struct Harness {
   double k_scale = 1.0;
 
   explicit Harness(RetunerNodeConfig c = {}) : config(c) {
-    sub = transport.CreateSubscriber<msg::AdmittanceCommand>({"", "", 100000, dds::Overflow::kDropNewest});
+    sub = transport.CreateSubscriber<msg::AdmittanceCommand>(
+        {"", "", 100000, dds::Overflow::kDropNewest});
     node = std::make_unique<RetunerNode>(config, transport, dds::EndpointOptions{});
     pub = transport.CreatePublisher<msg::ArmImpedance>();
   }
@@ -81,12 +83,14 @@ TEST(RetunerNode, StartsConservativeThenAdaptsAndPublishesEveryTenthStep) {
   EXPECT_TRUE(Contains(h.last(), "no_estimate_yet")) << h.last().reason.Str();
   EXPECT_NEAR(Eigs(FromRow(h.last().d_d)).minCoeff(), h.config.retuner.d_max, 1e-9);
   h.RunMs(600, true);
-  EXPECT_EQ(h.last().mode, static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive)) << h.last().reason.Str();
+  EXPECT_EQ(h.last().mode, static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive))
+      << h.last().reason.Str();
   EXPECT_EQ(h.last().source_stamp_ns % (10 * kMs), 10 * kMs - 7 * kMs);  // an estimate's source
   EXPECT_LE(h.last().stamp_ns, h.now);  // the steady time of the step that published it
   EXPECT_GT(h.last().stamp_ns, h.now - 10 * kMs);
-  // Relaxed arm: damping well below the conservative set.
-  EXPECT_LT(Eigs(FromRow(h.last().d_d)).maxCoeff(), 0.5 * h.config.retuner.d_max);
+  // Relaxed arm: damping well below the conservative set in the measured directions (the
+  // unmeasured vertical one is designed for unmeasured_stiffness_floor, issue 12).
+  EXPECT_LT(Eigs(FromRow(h.last().d_d)).minCoeff(), 0.5 * h.config.retuner.d_max);
   EXPECT_GT(h.last().stability_margin, 0.0);
 }
 
@@ -103,7 +107,6 @@ TEST(RetunerNode, StifferArmGetsMoreDampingAlongItsStiffAxis) {
   const admittance::AxisTarget t = admittance::LawForAxis(h.config.retuner, 2400.0, 10.0, 1.5);
   EXPECT_NEAR(d(1, 1), t.d_d, 0.02 * t.d_d);
 }
-
 
 class Injected : public ::testing::TestWithParam<std::pair<dds::StatusKind, std::string>> {};
 
@@ -130,14 +133,17 @@ TEST_P(Injected, FallsBackWithTheReasonAndResumesWhenEstimatesReturn) {
   EXPECT_EQ(h.last().mode, static_cast<uint8_t>(msg::AdmittanceMode::kFallback));
   EXPECT_TRUE(Contains(h.last(), "resume_hold")) << h.last().reason.Str();
   h.RunMs(400, true);
-  EXPECT_EQ(h.last().mode, static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive)) << h.last().reason.Str();
+  EXPECT_EQ(h.last().mode, static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive))
+      << h.last().reason.Str();
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Events, Injected,
-    ::testing::Values(std::make_pair(dds::StatusKind::kDeadlineMissed, std::string("deadline_missed")),
-                      std::make_pair(dds::StatusKind::kLivelinessLost, std::string("publisher_lost")),
-                      std::make_pair(dds::StatusKind::kUnmatched, std::string("publisher_lost"))));
+INSTANTIATE_TEST_SUITE_P(Events, Injected,
+                         ::testing::Values(std::make_pair(dds::StatusKind::kDeadlineMissed,
+                                                          std::string("deadline_missed")),
+                                           std::make_pair(dds::StatusKind::kLivelinessLost,
+                                                          std::string("publisher_lost")),
+                                           std::make_pair(dds::StatusKind::kUnmatched,
+                                                          std::string("publisher_lost"))));
 
 TEST(RetunerNode, EventsOnOtherTopicsDoNotTrigger) {
   Harness h;
@@ -173,7 +179,8 @@ TEST(RetunerNode, ReplayedSensorStampsFarFromTheSteadyClockAreAccepted) {
   Harness h;
   h.sensor = 42;  // a recording's time, nowhere near the steady clock
   h.RunMs(800, true);
-  EXPECT_EQ(h.last().mode, static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive)) << h.last().reason.Str();
+  EXPECT_EQ(h.last().mode, static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive))
+      << h.last().reason.Str();
 }
 
 TEST(RetunerNode, PublishedSetsRespectTheBoundsAndArePassiveBetweenSamples) {
@@ -188,7 +195,8 @@ TEST(RetunerNode, PublishedSetsRespectTheBoundsAndArePassiveBetweenSamples) {
       h.k_scale = from + (to - from) * (i + 1) / 20.0;
       h.RunMs(10, true);
     }
-    if (phase % 4 == 1) h.transport.InjectStatus(msg::kTopicImpedance, dds::StatusKind::kDeadlineMissed);
+    if (phase % 4 == 1)
+      h.transport.InjectStatus(msg::kTopicImpedance, dds::StatusKind::kDeadlineMissed);
     if (phase % 4 == 3) h.RunMs(150, false);
     h.RunMs(200, true);
   }
@@ -205,7 +213,8 @@ TEST(RetunerNode, PublishedSetsRespectTheBoundsAndArePassiveBetweenSamples) {
     EXPECT_LE(em.maxCoeff(), c.m_max + 1e-9) << i;
     EXPECT_GE(Eigs(m - c.tau_min * d).minCoeff(), -1e-9) << i;
     EXPECT_GE(Eigs(c.tau_max * d - m).minCoeff(), -1e-9) << i;
-    EXPECT_GE(cmd.passivity_margin, 0.0) << i << " " << cmd.reason.Str() << " D " << ed.transpose() << " M " << em.transpose();
+    EXPECT_GE(cmd.passivity_margin, 0.0)
+        << i << " " << cmd.reason.Str() << " D " << ed.transpose() << " M " << em.transpose();
     if (i > 0) {  // independent recomputation of the segment passivity
       const double t = static_cast<double>(cmd.stamp_ns - h.commands[i - 1].stamp_ns) * 1e-9;
       const Eigen::Matrix3d half = (m - FromRow(h.commands[i - 1].m_d)) / (2 * t);
