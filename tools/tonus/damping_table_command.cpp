@@ -6,6 +6,7 @@
 
 #include "damping/builder.hpp"
 #include "core/csv.hpp"
+#include "core/layout.hpp"
 #include "damping/table.hpp"
 #include "identification/imp_yaml.hpp"
 #include "tools/tonus/command.hpp"
@@ -33,13 +34,17 @@ std::vector<Eigen::Vector3d> ReadPositions(const std::string& path) {
   return positions;
 }
 
+std::string ShippedPositions() { return core::Shipped().data_dir + "/thesis_positions.csv"; }
+
 int Run(const DampingTableArgs& args) {
   if (args.synthetic_default == !args.trials.empty())
     throw std::invalid_argument("give either --synthetic-default or one or more --trial");
   damping::BuildResult result;
   if (args.synthetic_default) {
     damping::DefaultTableOptions options;
-    if (!args.positions.empty()) options.positions = ReadPositions(args.positions);
+    // Default grid: the shipped thesis layout, so that the plain command rebuilds the shipped
+    // deploy/config/damping_table.yaml.
+    options.positions = ReadPositions(args.positions.empty() ? ShippedPositions() : args.positions);
     result = damping::WriteDefaultDampingTable(args.output, options);
   } else {
     std::vector<damping::IdentifiedTrial> trials;
@@ -81,7 +86,7 @@ CommandRunner Setup(CLI::App* app) {
                 "the shipped default: synthetic literature-typical arm, identified by tonus");
   app->add_option("--positions", args->positions,
                   "hand positions (posture,x,y[,z] CSV, m) of the synthetic default's grid "
-                  "(default: a 4 x 3 grid in front of the shoulder)")
+                  "(default: the shipped layout, " + ShippedPositions() + ")")
       ->check(CLI::ExistingFile);
   app->add_option("--trial", args->trials,
                   "one identified trial: x,y,z,level,IMP.yaml (m, 0 low/1 mid/2 high)");

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "calibration/calibration_file.hpp"
+#include "core/layout.hpp"
 #include "core/csv.hpp"
 #include "fitting/simulate.hpp"
 #include "fitting/trials.hpp"
@@ -27,7 +28,11 @@ struct SimulateArgs {
 };
 
 int RunSimulate(const SimulateArgs& args) {
-  const calibration::CalibrationFile cal = calibration::LoadCalibration(args.calibration);
+  // No --calibration: the shipped one (deploy/config in the build tree, etc/tonus installed).
+  const std::string calibration_path = args.calibration.empty()
+                                           ? core::Shipped().config_dir + "/calibration.yaml"
+                                           : args.calibration;
+  const calibration::CalibrationFile cal = calibration::LoadCalibration(calibration_path);
   const fitting::PositionTable layout =
       args.positions.empty() ? fitting::ThesisLayout() : fitting::ReadPositions(args.positions);
   for (int p : {5, 7})
@@ -54,8 +59,9 @@ int RunSimulate(const SimulateArgs& args) {
 
 CommandRunner Setup(CLI::App* app) {
   auto args = std::make_shared<SimulateArgs>();
-  app->add_option("--calibration", args->calibration, "calibration YAML")
-      ->required()
+  app->add_option("--calibration", args->calibration,
+                  "calibration YAML (default: the shipped calibration.yaml, " +
+                      core::Shipped().config_dir + ")")
       ->check(CLI::ExistingFile);
   app->add_option("--scenario", args->scenario, "thesis-4.2: P5 -> P7 in 0.5 s, dt 0.01 s")
       ->check(CLI::IsMember({"thesis-4.2"}))
