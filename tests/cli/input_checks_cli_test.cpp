@@ -207,3 +207,22 @@ TEST(CliInputChecks, SentinelValuesGivenExplicitlyAreRefused) {
 
 }  // namespace
 }  // namespace tonus
+
+// Issue 13 §4: the tool's usage errors exit with the code its help states (2), bad input with 1.
+TEST(CliInputChecks, UsageErrorsExitWithTheCodeTheHelpStates) {
+  const Outcome help = RunCommand(Bin("tonus") + " --help");
+  ASSERT_EQ(help.exit_code, 0) << help.err;
+  EXPECT_NE(help.err.find("2 usage error"), std::string::npos) << help.err;
+  EXPECT_NE(help.err.find("1 bad input"), std::string::npos) << help.err;
+  for (const std::string& usage :
+       {std::string(" frobnicate"), std::string(" estimate --no-such-option"),
+        std::string(" estimate --calibration " + kCalibration), std::string("")}) {
+    const Outcome o = RunCommand(Bin("tonus") + usage);
+    EXPECT_EQ(o.exit_code, 2) << "tonus" << usage << "\n" << o.err;
+  }
+  const Outcome bad_input = RunCommand(Bin("tonus") + " estimate --calibration " + kCalibration +
+                                       " --input " + EstimateInput("bad_column.csv", "t,COC", {"0,1"}) + " --output " +
+                                       Temp("never.csv"));
+  EXPECT_EQ(bad_input.exit_code, 1) << bad_input.err;
+  EXPECT_EQ(RunCommand(Bin("tonus") + " estimate --help").exit_code, 0);
+}

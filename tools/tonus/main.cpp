@@ -29,6 +29,11 @@ int main(int argc, char** argv) {
   using namespace tonus::cli;
   CLI::App app{"tonus: human-arm impedance estimation (offline tool)", "tonus"};
   app.require_subcommand(1);
+  constexpr int kUsageError = 2;
+  app.footer(
+      "Exit status: 0 success; 1 bad input or failed run (the message names file, line and field; "
+      "no partial output file is left); 2 usage error (unknown command or option, missing "
+      "required option, a value the option does not accept, e.g. a file that does not exist).");
   app.set_version_flag("--version", tonus::core::VersionLine("tonus"),
                        "print the version and the git revision built from, and exit");
   std::string log_level = "warn";
@@ -45,7 +50,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help / --version print and give 0; any usage error (unknown option or command, missing
+    // required option, bad value) gives kUsageError, not CLI11's own 105..114 (the footer says so).
+    return app.exit(e) == 0 ? 0 : kUsageError;
   }
   spdlog::set_level(spdlog::level::from_str(log_level));
   for (auto& [sub, runner] : runners) {
