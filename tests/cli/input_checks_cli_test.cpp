@@ -226,3 +226,15 @@ TEST(CliInputChecks, UsageErrorsExitWithTheCodeTheHelpStates) {
   EXPECT_EQ(bad_input.exit_code, 1) << bad_input.err;
   EXPECT_EQ(RunCommand(Bin("tonus") + " estimate --help").exit_code, 0);
 }
+
+// Issue 13 §4: tonus-monitor --config used to accept a broken YAML and ignore it.
+TEST(CliInputChecks, MonitorRefusesABrokenOrNonEmptyConfig) {
+  const std::string broken = Temp("monitor_broken.yaml");
+  std::ofstream(broken) << "duration: [1, 2\n";
+  ExpectRefused(Bin("tonus-monitor") + " --config " + broken + " --output " + Temp("mon_out"),
+                {"monitor_broken.yaml"});
+  const std::string unknown = Temp("monitor_unknown.yaml");
+  std::ofstream(unknown) << "duration_s: 5\n";
+  ExpectRefused(Bin("tonus-monitor") + " --config " + unknown + " --output " + Temp("mon_out"),
+                {"monitor_unknown.yaml", "duration_s"});
+}

@@ -1,6 +1,7 @@
 // tonus-monitor: subscribes to the estimates and commands like any other DDS application would,
 // writes them to CSV (with arrival times) and transport events to events.csv, and prints a
 // summary at the end. Exit 1 when nothing arrived (or an --until-* count was not reached).
+// The CSV columns (clocks, units, integer codes) are documented in docs/services-control.md.
 #include <iostream>
 
 #include "tools/monitor/monitor_node.hpp"
@@ -25,6 +26,10 @@ int main(int argc, char** argv) {
                        "replay after it appears: then nothing is missed at the start)");
       },
       [&](const tonus::service::ServiceContext& ctx) {
+        // The monitor has no configuration keys (its settings are flags): a --config file must be
+        // an empty mapping. A broken or non-empty YAML is refused (file:line:field) before any
+        // DDS participant, not silently ignored.
+        ctx.OpenConfig().Finish();
         auto transport = ctx.MakeTransport();
         int code = 0;
         {
