@@ -1,7 +1,7 @@
 // tonus-monitor: subscribes to the estimates and commands like any other DDS application would,
 // writes them to CSV (with arrival times) and transport events to events.csv, and prints a
 // summary at the end. Exit 1 when nothing arrived (or an --until-* count was not reached).
-// The CSV columns (clocks, units, integer codes) are documented in docs/services-control.md.
+// The CSV columns (clocks, units, integer codes) are documented in docs/monitor.md.
 #include <iostream>
 
 #include "tools/monitor/monitor_node.hpp"
