@@ -69,9 +69,11 @@ int main(int argc, char** argv) {
         ->excludes(loop_opt);
     app.add_option("--wait-subscribers", wait_subscribers,
                    "before sending, wait until every topic has N >= 0 matched readers")
-        ->check(service::NumberAtLeast(0.0));
+        ->check(service::NumberAtLeast(0.0))
+        ->capture_default_str();
     app.add_option("--wait-timeout", wait_timeout_s, "give up waiting after S > 0 seconds (exit 1)")
-        ->check(service::NumberAbove(0.0));
+        ->check(service::NumberAbove(0.0))
+        ->capture_default_str();
     app.add_option("--summary", summary_path, "write the per-topic counts as YAML here");
     app.add_flag("--no-progress", no_progress, "no progress bar even on a terminal");
     app.add_flag("--restamp", config.restamp,

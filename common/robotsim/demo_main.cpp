@@ -17,8 +17,9 @@ int main(int argc, char** argv) {
                        "print the version and the git revision built from, and exit");
   std::string out_dir = "robotsim-out";
   double delay_s = 0.03;
-  app.add_option("--output", out_dir, "directory for retuned.csv, fixed_low.csv, fixed_high.csv");
-  app.add_option("--delay", delay_s, "loop delay in s (multiple of 1 ms)");
+  app.add_option("--output", out_dir, "directory for retuned.csv, fixed_low.csv, fixed_high.csv")
+      ->capture_default_str();
+  app.add_option("--delay", delay_s, "loop delay in s (multiple of 1 ms)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     std::filesystem::create_directories(out_dir);

@@ -134,8 +134,10 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
   app.add_option("--profiles", flags.profiles_xml,
                  "Fast DDS QoS profiles XML (default: " + DefaultProfilesPath() + ")");
   app.add_option("--participant-profile", flags.participant_profile,
-                 "participant profile: tonus_participant_shm (one host), tonus_participant_udp "
-                 "(across hosts), tonus_participant_shm_udp");
+                 "participant profile (default: "
+                 "tonus_participant_shm): tonus_participant_shm (one host), "
+                 "tonus_participant_udp (across hosts), tonus_participant_udp_localhost (one "
+                 "host over UDP loopback: Cyclone DDS / ROS 2 peers), tonus_participant_shm_udp");
   app.add_option("--transport", flags.transport, "override the profile's transports")
       ->check(CLI::IsMember({"profile", "shm", "udp", "both"}))
       ->capture_default_str();
