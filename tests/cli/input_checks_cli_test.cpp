@@ -205,8 +205,6 @@ TEST(CliInputChecks, SentinelValuesGivenExplicitlyAreRefused) {
   ExpectRefused(Bin("tonus-bench") + " estimator --postures 0", {"--postures", "0", "1"});
 }
 
-}  // namespace
-}  // namespace tonus
 
 // Issue 13 §4: the tool's usage errors exit with the code its help states (2), bad input with 1.
 TEST(CliInputChecks, UsageErrorsExitWithTheCodeTheHelpStates) {
@@ -231,10 +229,13 @@ TEST(CliInputChecks, UsageErrorsExitWithTheCodeTheHelpStates) {
 TEST(CliInputChecks, MonitorRefusesABrokenOrNonEmptyConfig) {
   const std::string broken = Temp("monitor_broken.yaml");
   std::ofstream(broken) << "duration: [1, 2\n";
-  ExpectRefused(Bin("tonus-monitor") + " --config " + broken + " --output " + Temp("mon_out"),
+  ExpectRefused(Bin("tonus-monitor") + " --config " + broken + " --duration 1 --output " + Temp("mon_out"),
                 {"monitor_broken.yaml"});
   const std::string unknown = Temp("monitor_unknown.yaml");
   std::ofstream(unknown) << "duration_s: 5\n";
-  ExpectRefused(Bin("tonus-monitor") + " --config " + unknown + " --output " + Temp("mon_out"),
+  ExpectRefused(Bin("tonus-monitor") + " --config " + unknown + " --duration 1 --output " + Temp("mon_out"),
                 {"monitor_unknown.yaml", "duration_s"});
 }
+
+}  // namespace
+}  // namespace tonus

@@ -27,8 +27,8 @@ What is done with each command:
     lists / every tonus-* binary in build/bin.
   * An example whose placeholder folder (DIR) is the output of another documented command runs
     after that command (PREREQUISITES), with DIR a real folder; an example that is documented to
-    run inside that folder runs there. A gnuplot example must write a file (it sets a terminal
-    and an output), not only exit 0.
+    run inside that folder runs there. A gnuplot example must write (or rewrite) a file (it sets a
+    terminal and an output), not only exit 0.
   * After all examples, the copies of deploy/, docs/, replay/ and services/ must be unchanged:
     an example that regenerates a shipped file (the calibration, the damping table, the LOPO
     report) must reproduce it byte for byte.
@@ -161,6 +161,11 @@ def all_files(root):
             yield os.path.relpath(os.path.join(folder, name), root)
 
 
+def stamps(root):
+    """Path -> modification time of every file under root (a rewritten file counts as written)."""
+    return {rel: os.stat(os.path.join(root, rel)).st_mtime_ns for rel in all_files(root)}
+
+
 def expand(invocation, build, work, env):
     """`tonus <command> --help` -> one per listed command; `tonus-<name>` -> one per binary."""
     if "<command>" in invocation:
@@ -235,10 +240,10 @@ def main():
                 failures.append(f"{where}: prerequisite `{prerequisite[0]}` exit {setup.returncode}")
                 continue
             cwd = os.path.join(work, prerequisite[1])
-        before = set(all_files(work))
+        before = stamps(work)
         result = subprocess.run(text, shell=True, cwd=cwd, env=env, capture_output=True,
                                 text=True, timeout=240)
-        if result.returncode == 0 and text.startswith("gnuplot") and set(all_files(work)) == before:
+        if result.returncode == 0 and text.startswith("gnuplot") and stamps(work) == before:
             failures.append(f"{where}: `{text}` exit 0 but wrote no file (no terminal/output set?)")
         if result.returncode != 0:
             tail = (result.stdout + result.stderr).strip().splitlines()[-5:]
