@@ -205,7 +205,6 @@ TEST(CliInputChecks, SentinelValuesGivenExplicitlyAreRefused) {
   ExpectRefused(Bin("tonus-bench") + " estimator --postures 0", {"--postures", "0", "1"});
 }
 
-
 // Issue 13 §4: the tool's usage errors exit with the code its help states (2), bad input with 1.
 TEST(CliInputChecks, UsageErrorsExitWithTheCodeTheHelpStates) {
   const Outcome help = RunCommand(Bin("tonus") + " --help");
@@ -218,9 +217,9 @@ TEST(CliInputChecks, UsageErrorsExitWithTheCodeTheHelpStates) {
     const Outcome o = RunCommand(Bin("tonus") + usage);
     EXPECT_EQ(o.exit_code, 2) << "tonus" << usage << "\n" << o.err;
   }
-  const Outcome bad_input = RunCommand(Bin("tonus") + " estimate --calibration " + kCalibration +
-                                       " --input " + EstimateInput("bad_column.csv", "t,COC", {"0,1"}) + " --output " +
-                                       Temp("never.csv"));
+  const Outcome bad_input = RunCommand(
+      Bin("tonus") + " estimate --calibration " + kCalibration + " --input " +
+      EstimateInput("bad_column.csv", "t,COC", {"0,1"}) + " --output " + Temp("never.csv"));
   EXPECT_EQ(bad_input.exit_code, 1) << bad_input.err;
   EXPECT_EQ(RunCommand(Bin("tonus") + " estimate --help").exit_code, 0);
 }
@@ -229,12 +228,14 @@ TEST(CliInputChecks, UsageErrorsExitWithTheCodeTheHelpStates) {
 TEST(CliInputChecks, MonitorRefusesABrokenOrNonEmptyConfig) {
   const std::string broken = Temp("monitor_broken.yaml");
   std::ofstream(broken) << "duration: [1, 2\n";
-  ExpectRefused(Bin("tonus-monitor") + " --config " + broken + " --duration 1 --output " + Temp("mon_out"),
-                {"monitor_broken.yaml"});
+  ExpectRefused(
+      Bin("tonus-monitor") + " --config " + broken + " --duration 1 --output " + Temp("mon_out"),
+      {"monitor_broken.yaml"});
   const std::string unknown = Temp("monitor_unknown.yaml");
   std::ofstream(unknown) << "duration_s: 5\n";
-  ExpectRefused(Bin("tonus-monitor") + " --config " + unknown + " --duration 1 --output " + Temp("mon_out"),
-                {"monitor_unknown.yaml", "duration_s"});
+  ExpectRefused(
+      Bin("tonus-monitor") + " --config " + unknown + " --duration 1 --output " + Temp("mon_out"),
+      {"monitor_unknown.yaml", "duration_s"});
 }
 
 }  // namespace

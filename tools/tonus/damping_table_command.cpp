@@ -4,9 +4,9 @@
 
 #include <iostream>
 
-#include "damping/builder.hpp"
 #include "core/csv.hpp"
 #include "core/layout.hpp"
+#include "damping/builder.hpp"
 #include "damping/table.hpp"
 #include "identification/imp_yaml.hpp"
 #include "tools/tonus/command.hpp"
@@ -62,8 +62,8 @@ int Run(const DampingTableArgs& args) {
       parts.push_back(spec.substr(start));
       damping::IdentifiedTrial trial;
       try {
-        trial.hand_position_m = Eigen::Vector3d(std::stod(parts[0]), std::stod(parts[1]),
-                                           std::stod(parts[2]));
+        trial.hand_position_m =
+            Eigen::Vector3d(std::stod(parts[0]), std::stod(parts[1]), std::stod(parts[2]));
         trial.level = std::stoi(parts[3]);
       } catch (const std::exception&) {
         throw std::invalid_argument("--trial '" + spec + "': x, y, z, level must be numbers");
@@ -86,15 +86,16 @@ CommandRunner Setup(CLI::App* app) {
                 "the shipped default: synthetic literature-typical arm, identified by tonus");
   app->add_option("--positions", args->positions,
                   "hand positions (posture,x,y[,z] CSV, m) of the synthetic default's grid "
-                  "(default: the shipped layout, " + ShippedPositions() + ")")
+                  "(default: the shipped layout, " +
+                      ShippedPositions() + ")")
       ->check(CLI::ExistingFile);
   app->add_option("--trial", args->trials,
                   "one identified trial: x,y,z,level,IMP.yaml (m, 0 low/1 mid/2 high)");
   return [args] { return Run(*args); };
 }
 
-const bool kRegistered =
-    RegisterCommand("damping-table", "build the damping lookup table from identified trials", Setup);
+const bool kRegistered = RegisterCommand(
+    "damping-table", "build the damping lookup table from identified trials", Setup);
 
 }  // namespace
 }  // namespace tonus::cli

@@ -6,8 +6,8 @@
 #include <iostream>
 
 #include "calibration/calibration_file.hpp"
-#include "core/layout.hpp"
 #include "core/csv.hpp"
+#include "core/layout.hpp"
 #include "fitting/simulate.hpp"
 #include "fitting/trials.hpp"
 #include "tools/tonus/command.hpp"
