@@ -141,6 +141,10 @@ bool RetunerConfig::IsValid(std::string* why) const {
         << " must be in [0, k_h_max = " << k_h_max << "]";
   } else if (!(asymmetry_max >= 0.0 && asymmetry_max <= 1.0)) {
     msg << "retuner.asymmetry_max = " << asymmetry_max << " must be in [0, 1]";
+  } else if (!(std::isfinite(k_h_rate_max) && k_h_rate_max >= 0.0)) {
+    msg << "retuner.k_h_rate_max = " << k_h_rate_max << " must be finite and >= 0 N/m per s";
+  } else if (!(std::isfinite(estimate_lag_s) && estimate_lag_s >= 0.0 && estimate_lag_s <= 2.0)) {
+    msg << "retuner.estimate_lag_s = " << estimate_lag_s << " must be in [0, 2] s";
   } else {
     std::string sub;
     if (!stability.IsValid(&sub)) return fail(sub);
@@ -398,6 +402,7 @@ Retuner::Retuner(const RetunerConfig& config) : config_(config) {
   ref_full_.d = config_.d_h_max * Eigen::Matrix3d::Identity();
   ref_full_.m = config_.m_h_max * Eigen::Matrix3d::Identity();
   ref_floored_ = ref_full_;
+  ref_reach_ = ref_full_;
   last_.m_d = conservative_.m;
   last_.d_d = conservative_.d;
   last_.k_d = k_d_;
@@ -406,17 +411,31 @@ Retuner::Retuner(const RetunerConfig& config) : config_(config) {
 StabilityReport Retuner::Check(const ParamSet& set) const {
   if (checked_valid_ && set.m == checked_set_.m && set.d == checked_set_.d) return checked_report_;
   checked_report_ = CheckStability(set.m, set.d, k_d_, ref_full_, config_.stability);
-  if (checked_report_.ok && config_.unmeasured_stiffness_floor > 0.0) {
-    // Must also hold for the arm as stiff as the floor where the calibration cannot see.
-    const StabilityReport floored =
-        CheckStability(set.m, set.d, k_d_, ref_floored_, config_.stability);
-    if (!floored.ok || floored.delay_margin_s < checked_report_.delay_margin_s) {
-      checked_report_ = floored;
-    }
-  }
+  // Must also hold for the arm as stiff as the floor where the calibration cannot see, and for
+  // the arm as stiff as it can become within the estimate's lag. The worst report is kept.
+  auto also = [&](const ArmImpedance& arm) {
+    if (!checked_report_.ok) return;
+    const StabilityReport r = CheckStability(set.m, set.d, k_d_, arm, config_.stability);
+    if (!r.ok || r.delay_margin_s < checked_report_.delay_margin_s) checked_report_ = r;
+  };
+  if (config_.unmeasured_stiffness_floor > 0.0) also(ref_floored_);
+  if (config_.k_h_rate_max * config_.estimate_lag_s > 0.0) also(ref_reach_);
   checked_set_ = set;
   checked_valid_ = true;
   return checked_report_;
+}
+
+ArmImpedance ReachableArm(const RetunerConfig& c, const ArmImpedance& arm) {
+  ArmImpedance out = arm;
+  const double growth = c.k_h_rate_max * c.estimate_lag_s;  // N/m
+  if (!(growth > 0.0)) return out;
+  // Raise each eigenvalue of sym(K) by the growth, capped at k_h_max (beyond is implausible);
+  // the antisymmetric part is kept.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(Sym(arm.k));
+  Eigen::Vector3d add;
+  for (int i = 0; i < 3; ++i) add(i) = std::clamp(c.k_h_max - eig.eigenvalues()(i), 0.0, growth);
+  out.k += eig.eigenvectors() * add.asDiagonal() * eig.eigenvectors().transpose();
+  return out;
 }
 
 void Retuner::AcceptEstimate(const ArmImpedance& est) {
@@ -427,16 +446,18 @@ void Retuner::AcceptEstimate(const ArmImpedance& est) {
   if (k_zz < config_.unmeasured_stiffness_floor) {
     ref_floored_.k(2, 2) += config_.unmeasured_stiffness_floor - k_zz;
   }
-  // The law designs for the floored arm (more damping where the data cannot see).
-  ref_arm_ = DecomposeArm(ref_floored_);
+  ref_reach_ = ReachableArm(config_, ref_floored_);
+  // The law designs for the floored arm grown over the lag (more damping where the data cannot
+  // see and for what the arm can do before the estimate shows it).
+  ref_arm_ = DecomposeArm(ref_reach_);
   has_ref_ = true;
   ref_source_stamp_ns_ = est.source_stamp_ns;
   double beta = 0.0;
-  target_ = LawTarget(config_, ref_floored_, ref_arm_, &target_feasible_, &beta);
+  target_ = LawTarget(config_, ref_reach_, ref_arm_, &target_feasible_, &beta);
 }
 
 AdmittanceCommand Retuner::Step(int64_t now_ns, const std::optional<ArmImpedance>& estimate,
-                                LinkStatus link) {
+                                LinkStatus link, bool check) {
   const bool first = !started_;
   const double dt = first ? 0.0 : static_cast<double>(now_ns - last_now_ns_) * kNsToS;
   if (!first && !(dt > 0.0)) {
@@ -533,14 +554,45 @@ AdmittanceCommand Retuner::Step(int64_t now_ns, const std::optional<ArmImpedance
       (next.d - target->d).norm() <= 1e-9 * target->d.norm()) {
     next = *target;
   }
-  StabilityReport rep = Check(next);
-  if (!rep.ok) {
+  StabilityReport rep;
+  if (!check) {
+    // Unchecked step: repeat the last checked step's choice; never reported as checked.
+    switch (last_choice_) {
+      case Choice::kTarget:
+        break;
+      case Choice::kConservative:
+        LimitStep(prev, conservative_, normal, &next);
+        break;
+      case Choice::kHold:
+        next = prev;
+        break;
+      case Choice::kSafety:
+        LimitStep(prev, conservative_, safety, &next);
+        safety_used = true;
+        break;
+    }
+    rep = last_report_;
+    rep.ok = false;
+    if (last_choice_ != Choice::kTarget) {
+      // Same mode and reason as the checked step whose choice is repeated (no log flapping).
+      out_mode = last_checked_mode_;
+      if (fault == Reason::kNone) {
+        reason = last_checked_reason_;
+        text = last_checked_text_;
+      }
+    }
+  } else {
+    rep = Check(next);
+    last_choice_ = Choice::kTarget;
+  }
+  if (check && !rep.ok) {
     ParamSet toward_safe;
     LimitStep(prev, conservative_, normal, &toward_safe);
     StabilityReport rep_safe = Check(toward_safe);
     if (rep_safe.ok) {
       next = toward_safe;
       rep = rep_safe;
+      last_choice_ = Choice::kConservative;
       if (fault == Reason::kNone) {
         reason = Reason::kSteppingConservative;
         text = "step toward the target fails the check; stepping toward conservative";
@@ -550,6 +602,7 @@ AdmittanceCommand Retuner::Step(int64_t now_ns, const std::optional<ArmImpedance
       if (rep_prev.ok) {
         next = prev;
         rep = rep_prev;
+        last_choice_ = Choice::kHold;
         if (fault == Reason::kNone) {
           reason = Reason::kHolding;
           text = "every admissible step fails the check; previous set held";
@@ -558,6 +611,7 @@ AdmittanceCommand Retuner::Step(int64_t now_ns, const std::optional<ArmImpedance
         LimitStep(prev, conservative_, safety, &next);
         rep = Check(next);
         safety_used = true;
+        last_choice_ = Choice::kSafety;
         if (rep.ok) {
           if (fault == Reason::kNone) {
             reason = Reason::kSteppingConservative;
@@ -571,6 +625,12 @@ AdmittanceCommand Retuner::Step(int64_t now_ns, const std::optional<ArmImpedance
       }
     }
   }
+  if (check) {
+    last_report_ = rep;
+    last_checked_mode_ = out_mode;
+    last_checked_reason_ = reason;
+    last_checked_text_ = text;
+  }
 
   AdmittanceCommand c;
   c.stamp_ns = now_ns;
@@ -582,7 +642,8 @@ AdmittanceCommand Retuner::Step(int64_t now_ns, const std::optional<ArmImpedance
   c.reason = reason;
   c.reason_text = text;
   c.estimate_accepted = accepted;
-  c.stability_ok = rep.ok;
+  c.stability_ok = check && rep.ok;
+  c.stability_checked = check;
   c.safety_rates_used = safety_used;
   c.delay_margin_s = rep.delay_margin_s;
   c.delay_margin_ratio = rep.delay_margin_ratio;

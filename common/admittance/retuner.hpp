@@ -62,6 +62,15 @@ struct RetunerConfig {
   // stiffness range issue 12 asks the closed loop to cover (see docs/admittance.md §2).
   double unmeasured_stiffness_floor = 2000.0;  // N/m
 
+  // --- the estimate's lag (issue 12 "The lag in the guarantee") ---
+  // The estimate p (hence K_H) lags the EMG by ~0.19 s (co-activation filter + posture), so the
+  // arm the robot meets can be stiffer than the estimate by what it can stiffen within the lag.
+  // Every set must also pass for the estimate with each eigenvalue of sym(K_H) raised by
+  // k_h_rate_max * estimate_lag_s (capped at k_h_max), and the law designs for that arm.
+  // 0 for either disables. Numbers: docs/admittance.md §6.
+  double k_h_rate_max = 2500.0;  // N/m per s, bound on how fast the arm's stiffness can grow
+  double estimate_lag_s = 0.19;  // s, lag of the estimate behind the muscles (EMG)
+
   bool IsValid(std::string* why) const;
 };
 
@@ -102,6 +111,10 @@ ArmImpedance CheckedArm(const ArmImpedance& est);
 ParamSet LawTarget(const RetunerConfig& config, const ArmImpedance& checked_arm,
                    const ArmAxes& axes, bool* feasible, double* beta_out);
 
+// The arm with each eigenvalue of sym(K) raised by k_h_rate_max * estimate_lag_s, capped at
+// k_h_max, antisymmetric part kept: the stiffest arm reachable before the estimate shows it.
+ArmImpedance ReachableArm(const RetunerConfig& config, const ArmImpedance& arm);
+
 // The conservative set: D_max I, m_conservative I.
 ParamSet ConservativeSet(const RetunerConfig& config);
 
@@ -138,8 +151,12 @@ class Retuner {
 
   // One control step at now_ns (monotonic, ns). `estimate`: a new estimate received since the
   // last step, or nullopt. No allocation; never throws.
+  // check = false (CPU bound, issue 12 round two): the exact check (~0.3 ms per arm) is skipped;
+  // the step repeats the last checked step's choice (toward the target, toward conservative,
+  // hold, safety rates) and the command says stability_checked = false, stability_ok = false.
+  // A caller that publishes at a lower rate checks only the steps it publishes.
   AdmittanceCommand Step(int64_t now_ns, const std::optional<ArmImpedance>& estimate,
-                         LinkStatus link = LinkStatus::kOk);
+                         LinkStatus link = LinkStatus::kOk, bool check = true);
 
   const RetunerConfig& config() const { return config_; }
   const ParamSet& target() const { return target_; }               // current law target
@@ -147,7 +164,8 @@ class Retuner {
   const ArmImpedance& reference_arm() const { return ref_full_; }  // full arm the checks use
   bool has_reference_arm() const { return has_ref_; }
   // The check every published set passes: against the reference arm and, with
-  // unmeasured_stiffness_floor > 0, the same arm stiffened to the floor along z.
+  // unmeasured_stiffness_floor > 0, the same arm stiffened to the floor along z, and, with
+  // k_h_rate_max * estimate_lag_s > 0, the floored arm grown by what it can stiffen in the lag.
   StabilityReport CheckSet(const ParamSet& set) const { return Check(set); }
 
  private:
@@ -161,6 +179,14 @@ class Retuner {
   ArmAxes ref_arm_;           // latest accepted estimate's principal axes (the law's design)
   ArmImpedance ref_full_;     // latest accepted estimate, full; envelope corner before any
   ArmImpedance ref_floored_;  // the same, stiffened to unmeasured_stiffness_floor along z
+  ArmImpedance ref_reach_;    // the floored arm grown by the stiffening reachable in the lag
+  // What the last checked step chose; unchecked steps repeat it.
+  enum class Choice : uint8_t { kTarget, kConservative, kHold, kSafety };
+  Choice last_choice_ = Choice::kTarget;
+  StabilityReport last_report_;
+  Mode last_checked_mode_ = Mode::kStartup;
+  Reason last_checked_reason_ = Reason::kNoEstimateYet;
+  const char* last_checked_text_ = "";
   bool has_ref_ = false;
   int64_t ref_source_stamp_ns_ = 0;
   Eigen::Matrix3d k_d_ = Eigen::Matrix3d::Zero();

@@ -54,6 +54,7 @@ struct AdmittanceCommand {
   const char* reason_text = "";     // static string with detail (e.g. which field was invalid)
   bool estimate_accepted = false;   // this step's estimate became the reference arm
   bool stability_ok = false;        // the set passed the coupled stability check
+  bool stability_checked = false;   // the check ran on this set (false: Step(..., check=false))
   bool safety_rates_used = false;   // the step used the safety (not comfort) rate limits
   double delay_margin_s = 0.0;      // s, smallest delay margin over the principal axes
   double delay_margin_ratio = 0.0;  // 1, delay_margin_s / configured loop delay

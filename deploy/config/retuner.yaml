@@ -38,6 +38,10 @@ retuner:
   asymmetry_max:          0.5      # 1, ||K - K'||_F / (2 ||K||_F) above this is invalid
   unmeasured_stiffness_floor: 2000.0  # N/m, least vertical (z) stiffness designed/checked for:
                                       # the planar calibration cannot see z (0 disables)
+  # --- the estimate's lag (docs/admittance.md §6): every set also passes for K_H grown by
+  #     k_h_rate_max * estimate_lag_s = 475 N/m per eigenvalue (capped at k_h_max) ---
+  k_h_rate_max:           2500.0   # N/m per s, bound on how fast the arm can stiffen (0 disables)
+  estimate_lag_s:         0.19     # s, lag of the stiffness estimate behind the EMG
   stability:
     loop_delay_s: 0.03          # s, total actuation + measurement delay of the robot loop (per robot!)
     delay_margin_factor: 1.5    # 1, required delay margin T* >= 1.5 T (50 % delay uncertainty)

@@ -38,6 +38,8 @@ void ReadRetunerConfig(tonus::config::ConfigReader& r, tonus::admittance::Retune
       {"m_h_max", &c->m_h_max},
       {"asymmetry_max", &c->asymmetry_max},
       {"unmeasured_stiffness_floor", &c->unmeasured_stiffness_floor},
+      {"k_h_rate_max", &c->k_h_rate_max},
+      {"estimate_lag_s", &c->estimate_lag_s},
       {"stability.loop_delay_s", &c->stability.loop_delay_s},
       {"stability.delay_margin_factor", &c->stability.delay_margin_factor},
       {"stability.max_hf_gain", &c->stability.max_hf_gain},

@@ -141,8 +141,13 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
                  config_.robot_state_max_age_s);
   }
 
-  last_cmd_ = retuner_.Step(now_ns, estimate, link());
+  // The exact check (~0.3 ms per arm) runs only on the steps that are published (100 Hz), not
+  // at the servo rate: the steps in between repeat the last checked choice and are never
+  // published, so no published set is unchecked.
+  const bool publish_now = since_publish_ + 1 >= config_.publish_every || !published_once_;
+  last_cmd_ = retuner_.Step(now_ns, estimate, link(), publish_now);
   ++counters_.steps;
+  if (last_cmd_.stability_checked) ++counters_.checked_steps;
   if (last_cmd_.mode != last_mode_ || last_cmd_.reason != last_reason_) {
     if (last_cmd_.mode != last_mode_)
       spdlog::info("mode {} -> {} ({}: {})", admittance::ToString(last_mode_),
@@ -151,9 +156,10 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
     last_mode_ = last_cmd_.mode;
     last_reason_ = last_cmd_.reason;
   }
-  if (!last_cmd_.stability_ok) ++counters_.unstable_steps;
+  if (last_cmd_.stability_checked && !last_cmd_.stability_ok) ++counters_.unstable_steps;
 
-  if (++since_publish_ >= config_.publish_every || !published_once_) {
+  ++since_publish_;
+  if (publish_now) {
     since_publish_ = 0;
     msg::AdmittanceCommand out = ToMessage(last_cmd_, config_.retuner, now_ns);
     PublishedSet now_set{now_ns, last_cmd_.m_d, last_cmd_.d_d};

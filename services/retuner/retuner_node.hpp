@@ -19,9 +19,9 @@
 namespace tonus::retuner_service {
 
 struct RetunerNodeConfig {
-  admittance::RetunerConfig retuner;  // law, bounds, rates, fail-safe: docs/admittance.md
-  double servo_rate_hz = 1000.0;      // Hz, Step() rate (the passivity condition uses its period)
-  int publish_every = 10;             // steps per published command (1 kHz / 10 = 100 Hz)
+  admittance::RetunerConfig retuner;   // law, bounds, rates, fail-safe: docs/admittance.md
+  double servo_rate_hz = 1000.0;       // Hz, Step() rate (the passivity condition uses its period)
+  int publish_every = 10;              // steps per published command (1 kHz / 10 = 100 Hz)
   double robot_state_max_age_s = 0.1;  // s, robot/state older than this is logged as stale
   bool IsValid(std::string* why) const;
 };
@@ -33,10 +33,11 @@ struct RetunerNodeCounters {
   uint64_t impedances = 0;          // impedance samples taken
   uint64_t impedances_skipped = 0;  // superseded within one step (only the newest is used)
   uint64_t deadline_events = 0;
-  uint64_t lost_events = 0;         // liveliness lost / unmatched events that set kPublisherLost
+  uint64_t lost_events = 0;  // liveliness lost / unmatched events that set kPublisherLost
   uint64_t robot_states = 0;
   uint64_t overruns = 0;            // steps more than 5 periods late (timer reset)
-  uint64_t unstable_steps = 0;      // retuner steps with stability_ok = false
+  uint64_t checked_steps = 0;       // retuner steps that ran the exact check (the published ones)
+  uint64_t unstable_steps = 0;      // checked retuner steps with stability_ok = false
   uint64_t unstable_published = 0;  // published sets that failed the check (limited segments)
   uint64_t segment_limited = 0;     // published sets held back for segment passivity
   double min_segment_passivity = 1e300;  // N s/m, min published passivity_margin
