@@ -159,6 +159,7 @@ TEST(RetunerCouplingTest, UnmeasuredVerticalDirectionIsNotSoft) {
   RetunerConfig with_floor;
   RetunerConfig without = with_floor;
   without.unmeasured_stiffness_floor = 0.0;
+  without.estimate_lag_s = 0.0;  // the pre-issue-12 law: no floor, no lag term
   const AdmittanceCommand a = converge(with_floor, planar);
   const AdmittanceCommand b = converge(without, planar);
   ASSERT_EQ(a.mode, Mode::kAdaptive);

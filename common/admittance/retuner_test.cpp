@@ -219,7 +219,10 @@ TEST(RetunerPropertyTest, RandomEstimateStreamsNeverBreakInvariants) {
       floored.k(2, 2) = std::max(floored.k(2, 2), c.unmeasured_stiffness_floor);
       const StabilityReport rep_floor =
           CheckStability(cmd.m_d, cmd.d_d, cmd.k_d, floored, c.stability);
-      rep.ok = rep.ok && rep_floor.ok;
+      // ... and that arm grown by the stiffening reachable within the estimate's lag.
+      const StabilityReport rep_reach =
+          CheckStability(cmd.m_d, cmd.d_d, cmd.k_d, ReachableArm(c, floored), c.stability);
+      rep.ok = rep.ok && rep_floor.ok && rep_reach.ok;
       ASSERT_EQ(rep.ok, cmd.stability_ok) << k;
       if (!rep.ok) {
         // Only allowed as the flagged reaction to an arm that outran the rate limits.

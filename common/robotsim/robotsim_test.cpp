@@ -131,7 +131,9 @@ TEST(RobotSimTest, RetuningStableWhenArmStiffensFixedLowGrowsAndFixedHighIsHeavi
   // (c) relaxed phase: retuning needs much less operator force than the fixed high damping.
   EXPECT_LT(retuned.relaxed_rms_force_n, 0.5 * high.relaxed_rms_force_n);
   EXPECT_LT(retuned.relaxed_peak_force_n, 0.5 * high.relaxed_peak_force_n);
-  EXPECT_LT(retuned.relaxed_work_j, 0.6 * high.relaxed_work_j);
+  // Work: 0.6 before issue 12 round two; the lag term (sets stable for the arm 475 N/m stiffer
+  // than estimated) costs relaxed damping: measured 0.71 of the fixed high set's work.
+  EXPECT_LT(retuned.relaxed_work_j, 0.75 * high.relaxed_work_j);
   // The relaxed-tuned fixed set is itself fine while relaxed (it is the stiffening that hurts).
   EXPECT_LT(low.relaxed_rms_force_n, 0.5 * high.relaxed_rms_force_n);
   std::printf("retuned rmsF %.3f growth %.3g | low growth %.3g | high rmsF %.3f\n",

@@ -103,8 +103,11 @@ TEST(RetunerNode, StifferArmGetsMoreDampingAlongItsStiffAxis) {
   ASSERT_EQ(h.last().mode, static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive));
   const Eigen::Matrix3d d = FromRow(h.last().d_d);
   EXPECT_GT(d(1, 1), 2.0 * d_relaxed);
-  // The law's own target for the stiff axis (y: 2400 N/m), reached after the smoothing.
-  const admittance::AxisTarget t = admittance::LawForAxis(h.config.retuner, 2400.0, 10.0, 1.5);
+  // The law's own target for the stiff axis (y: 2400 N/m, designed for 2400 N/m plus the
+  // stiffening reachable within the estimate's lag), reached after the smoothing.
+  const admittance::RetunerConfig& rc = h.config.retuner;
+  const admittance::AxisTarget t =
+      admittance::LawForAxis(rc, 2400.0 + rc.k_h_rate_max * rc.estimate_lag_s, 10.0, 1.5);
   EXPECT_NEAR(d(1, 1), t.d_d, 0.02 * t.d_d);
 }
 
