@@ -14,21 +14,22 @@ namespace tonus::dds {
 #define TONUS_FIELDS_Coactivation(F, S) \
   F(stamp_ns)                           \
   F(source_stamp_ns) F(p) F(coc) F(envelope_biceps) F(envelope_triceps) F(level) F(valid)
-#define TONUS_FIELDS_ArmStiffness(F, S)                                                   \
-  F(stamp_ns)                                                                             \
-  F(source_stamp_ns) F(k) F(has_6x6) F(k6) F(c) F(p) F(manipulability) F(method) F(valid) \
-      F(degraded)
+#define TONUS_FIELDS_ArmStiffness(F, S) \
+  F(stamp_ns)                           \
+  F(source_stamp_ns)                    \
+  F(k) F(has_6x6) F(k6) F(c) F(p) F(manipulability) F(method) F(valid) F(degraded)
 #define TONUS_FIELDS_ArmImpedance(F, S) \
   F(stamp_ns) F(source_stamp_ns) F(m) F(d) F(k) F(level) F(extrapolated) F(valid)
-#define TONUS_FIELDS_AdmittanceCommand(F, S)                                    \
-  F(stamp_ns)                                                                   \
-  F(source_stamp_ns) F(m_d) F(d_d) F(k_d) F(mode) S(reason) F(stability_margin) \
-      F(passivity_margin)
-#define TONUS_FIELDS_Calibration(F, S)                                                       \
-  F(stamp_ns)                                                                                \
-  F(source_stamp_ns) F(upper_arm_length) F(forearm_length) F(hand_length) F(upper_arm_mass)  \
-      F(upper_arm_com) F(forearm_mass) F(forearm_com) F(kbar_j) F(c1) F(c2) F(p0) F(version) \
-          S(label)
+#define TONUS_FIELDS_AdmittanceCommand(F, S)                                                  \
+  F(stamp_ns)                                                                                 \
+  F(source_stamp_ns)                                                                          \
+  F(m_d) F(d_d) F(k_d) F(mode) S(reason) F(stability_margin) F(passivity_margin) F(m_d_robot) \
+      F(d_d_robot) F(k_d_robot)
+#define TONUS_FIELDS_Calibration(F, S)                                                    \
+  F(stamp_ns)                                                                             \
+  F(source_stamp_ns)                                                                      \
+  F(upper_arm_length) F(forearm_length) F(hand_length) F(upper_arm_mass) F(upper_arm_com) \
+      F(forearm_mass) F(forearm_com) F(kbar_j) F(c1) F(c2) F(p0) F(version) S(label)
 
 #define TONUS_TO_F(f) out->f() = in.f;
 #define TONUS_TO_S(f) out->f() = in.f.data.data();

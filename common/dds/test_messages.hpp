@@ -116,6 +116,9 @@ inline void Randomize(msg::AdmittanceCommand* m, std::mt19937_64& r) {
   Text(&m->reason, r);
   m->stability_margin = D(r);
   m->passivity_margin = D(r);
+  FillArray(&m->m_d_robot, r);
+  FillArray(&m->d_d_robot, r);
+  FillArray(&m->k_d_robot, r);
 }
 inline void Randomize(msg::Calibration* m, std::mt19937_64& r) {
   m->stamp_ns = I64(r);

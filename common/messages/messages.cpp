@@ -41,7 +41,8 @@ bool operator==(const ArmImpedance& a, const ArmImpedance& b) {
 bool operator==(const AdmittanceCommand& a, const AdmittanceCommand& b) {
   return a.stamp_ns == b.stamp_ns && a.source_stamp_ns == b.source_stamp_ns && a.m_d == b.m_d &&
          a.d_d == b.d_d && a.k_d == b.k_d && a.mode == b.mode && a.reason == b.reason &&
-         a.stability_margin == b.stability_margin && a.passivity_margin == b.passivity_margin;
+         a.stability_margin == b.stability_margin && a.passivity_margin == b.passivity_margin &&
+         a.m_d_robot == b.m_d_robot && a.d_d_robot == b.d_d_robot && a.k_d_robot == b.k_d_robot;
 }
 bool operator==(const Calibration& a, const Calibration& b) {
   return a.stamp_ns == b.stamp_ns && a.source_stamp_ns == b.source_stamp_ns &&

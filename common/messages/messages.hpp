@@ -184,6 +184,11 @@ struct AdmittanceCommand {
   BoundedString<127> reason;      // why this mode (e.g. "impedance deadline missed")
   double stability_margin = 0.0;  // stability check margin of this set (> 0 stable), see docs
   double passivity_margin = 0.0;  // min eigenvalue of D_d - 1/2 dM_d/dt, N s/m (>= 0 passive)
+  // The same set in the robot base frame, A_robot = R' A R, R = robot_base_to_shoulder
+  // (v_shoulder = R v_robot; retuner.yaml = posture.yaml / stiffness.yaml). Row-major.
+  std::array<double, 9> m_d_robot{};  // kg
+  std::array<double, 9> d_d_robot{};  // N s/m
+  std::array<double, 9> k_d_robot{};  // N/m
 };
 
 // rt/tonus/calibration — everything the stiffness estimator needs (durable, late joiners get it).

@@ -5,6 +5,10 @@ servo_rate_hz: 1000.0       # Hz, Retuner::Step rate: the passivity condition is
 publish_every: 10           # steps per controller/admittance sample: 100 Hz; the robot interpolates
                             # linearly between samples (see docs/services-control.md)
 robot_state_max_age_s: 0.1  # s, robot/state older than this is logged (monitoring only)
+# Robot base -> arm base (shoulder) rotation (x, y, z, w), v_shoulder = R v_robot. Must equal
+# posture.yaml's and stiffness.yaml's. The command is also published in the robot base frame
+# (m_d_robot, d_d_robot, k_d_robot = R' A R; docs/admittance.md "Frames").
+robot_base_to_shoulder_rotation: [0, 0, 0, 1]
 retuner:
   # --- bounds of the published set (eigenvalues of the 3x3 matrices) ---
   d_min:                  10.0     # N s/m, least robot damping (relaxed arm: easy guiding)

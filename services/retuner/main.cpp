@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
         reader.Number("servo_rate_hz", &config.servo_rate_hz);
         reader.Integer("publish_every", &config.publish_every);
         reader.Number("robot_state_max_age_s", &config.robot_state_max_age_s);
+        reader.Numbers("robot_base_to_shoulder_rotation", &config.robot_base_to_shoulder_rotation);
         ReadRetunerConfig(reader, &config.retuner);
         reader.Finish();
         reader.Validate(config);

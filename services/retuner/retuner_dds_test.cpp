@@ -1,6 +1,6 @@
-// Multi-process test on real Fast DDS (a leased domain, shared memory): tonus-retuner runs as its own
-// process; a helper process publishes arm/impedance. Adaptive once estimates flow; the helper is
-// SIGKILLed -> fallback within the configured deadline (tonus_estimate deadline 200 ms; the
+// Multi-process test on real Fast DDS (a leased domain, shared memory): tonus-retuner runs as its
+// own process; a helper process publishes arm/impedance. Adaptive once estimates flow; the helper
+// is SIGKILLed -> fallback within the configured deadline (tonus_estimate deadline 200 ms; the
 // retuner's own stale_deadline_s is 100 ms); a new helper -> adaptive again; SIGTERM -> exit 0.
 
 #include <gtest/gtest.h>

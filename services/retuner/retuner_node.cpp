@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,6 +23,9 @@ bool RetunerNodeConfig::IsValid(std::string* why) const {
     m << "publish_every = " << publish_every << " must be in [1, 1000] steps";
   else if (!(std::isfinite(robot_state_max_age_s) && robot_state_max_age_s > 0))
     m << "robot_state_max_age_s = " << robot_state_max_age_s << " must be > 0";
+  else if (const double n = Eigen::Vector4d(robot_base_to_shoulder_rotation.data()).norm();
+           !(std::abs(n - 1.0) <= 1e-6))
+    m << "robot_base_to_shoulder_rotation norm = " << n << " must be 1 (within 1e-6)";
   else
     return true;
   if (why) *why = m.str();
@@ -187,6 +191,7 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
       counters_.min_segment_passivity =
           std::min(counters_.min_segment_passivity, out.passivity_margin);
     }
+    FillRobotFrame(config_.robot_base_to_shoulder_rotation, &out);
     last_published_ = now_set;
     published_once_ = true;
     if (publisher_->Publish(out))
@@ -248,6 +253,19 @@ msg::AdmittanceCommand RetunerNode::ToMessage(const admittance::AdmittanceComman
   out.stability_margin = margin;
   out.passivity_margin = cmd.passivity_margin;
   return out;
+}
+
+void RetunerNode::FillRobotFrame(const std::array<double, 4>& q, msg::AdmittanceCommand* out) {
+  const Eigen::Matrix3d r = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).toRotationMatrix();
+  // F_robot = R' F_shoulder and x_shoulder = R x_robot, so A_robot = R' A_shoulder R.
+  auto rotate = [&](const std::array<double, 9>& a, std::array<double, 9>* b) {
+    Eigen::Matrix3d m;
+    for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = a[static_cast<std::size_t>(i)];
+    Put(r.transpose() * m * r, b);
+  };
+  rotate(out->m_d, &out->m_d_robot);
+  rotate(out->d_d, &out->d_d_robot);
+  rotate(out->k_d, &out->k_d_robot);
 }
 
 double RetunerNode::SegmentPassivity(const PublishedSet& a, const PublishedSet& b) {

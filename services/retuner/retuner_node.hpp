@@ -7,6 +7,7 @@
 // clock of ARRIVAL (each estimate is re-stamped with its arrival time before Step): the stamps of
 // a replay are sensor time and say nothing about the link's health now.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -23,6 +24,10 @@ struct RetunerNodeConfig {
   double servo_rate_hz = 1000.0;       // Hz, Step() rate (the passivity condition uses its period)
   int publish_every = 10;              // steps per published command (1 kHz / 10 = 100 Hz)
   double robot_state_max_age_s = 0.1;  // s, robot/state older than this is logged as stale
+  // Rotation robot base -> arm base (shoulder) frame, quaternion (x, y, z, w), v_shoulder =
+  // R v_robot: the same value as posture.yaml / stiffness.yaml. The command is published in
+  // both frames (m_d_robot, d_d_robot, k_d_robot = R' A R).
+  std::array<double, 4> robot_base_to_shoulder_rotation{0, 0, 0, 1};
   bool IsValid(std::string* why) const;
 };
 
@@ -74,6 +79,10 @@ class RetunerNode {
   // Passivity of the linearly interpolated segment between two published sets T s apart:
   // min over both ends of lambda_min(D - (M_b - M_a)/(2T)). The condition is affine in the
   // interpolation parameter, so holding at both ends holds on the whole segment (N s/m).
+  // Fills out's *_robot matrices from its shoulder-frame ones: A_robot = R' A R, R from the
+  // quaternion (x, y, z, w) robot_base_to_shoulder_rotation.
+  static void FillRobotFrame(const std::array<double, 4>& robot_base_to_shoulder,
+                             msg::AdmittanceCommand* out);
   static double SegmentPassivity(const PublishedSet& a, const PublishedSet& b);
   // Replaces b's set by a + s (b - a) with the largest s in [0, 1] for which the segment a -> b
   // keeps lambda_min(D - (M_b - M_a)/(2T)) >= (1 - fraction) lambda of D_a at both ends; returns

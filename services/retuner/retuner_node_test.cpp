@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <random>
 #include <string>
 #include <vector>
@@ -109,6 +110,41 @@ TEST(RetunerNode, StifferArmGetsMoreDampingAlongItsStiffAxis) {
   const admittance::AxisTarget t =
       admittance::LawForAxis(rc, 2400.0 + rc.k_h_rate_max * rc.estimate_lag_s, 10.0, 1.5);
   EXPECT_NEAR(d(1, 1), t.d_d, 0.02 * t.d_d);
+}
+
+TEST(RetunerNode, RobotFrameCommandIsTheShoulderCommandRotatedByHand) {
+  // Same estimates (shoulder frame), identity vs a non-identity robot_base_to_shoulder.
+  const Eigen::Quaterniond q =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, -2, 0.5).normalized()));
+  RetunerNodeConfig rotated_cfg;
+  rotated_cfg.robot_base_to_shoulder_rotation = {q.x(), q.y(), q.z(), q.w()};
+  Harness id, rot(rotated_cfg);
+  id.RunMs(1200, true);
+  rot.RunMs(1200, true);
+  ASSERT_EQ(id.commands.size(), rot.commands.size());
+  ASSERT_GT(id.commands.size(), 100u);
+  const Eigen::Matrix3d r = q.toRotationMatrix();
+  for (std::size_t i = 0; i < id.commands.size(); i += 7) {
+    const msg::AdmittanceCommand &a = id.commands[i], &b = rot.commands[i];
+    // Identity: robot frame == shoulder frame; the shoulder-frame set does not depend on R.
+    EXPECT_EQ(a.d_d_robot, a.d_d);
+    EXPECT_EQ(a.m_d_robot, a.m_d);
+    EXPECT_EQ(a.d_d, b.d_d);
+    // Physically the same command: a robot-frame velocity v_r is v_s = R v_r at the shoulder,
+    // meets F_s = D v_s there, which is F_r = R' F_s in the robot frame.
+    const Eigen::Vector3d v_r(0.1, -0.2, 0.05), a_r(-0.3, 0.4, 1.0);
+    const Eigen::Vector3d f_r = r.transpose() * (FromRow(a.d_d) * (r * v_r));
+    const Eigen::Vector3d g_r = r.transpose() * (FromRow(a.m_d) * (r * a_r));
+    EXPECT_LT((FromRow(b.d_d_robot) * v_r - f_r).norm(), 1e-9 * (1 + f_r.norm())) << i;
+    EXPECT_LT((FromRow(b.m_d_robot) * a_r - g_r).norm(), 1e-9 * (1 + g_r.norm())) << i;
+  }
+  // Not the identity: the rotated robot-frame damping differs from the shoulder-frame one.
+  EXPECT_GT((FromRow(rot.last().d_d_robot) - FromRow(rot.last().d_d)).norm(), 1.0);
+  RetunerNodeConfig bad;
+  bad.robot_base_to_shoulder_rotation = {0, 0, 0, 2};
+  std::string why;
+  EXPECT_FALSE(bad.IsValid(&why));
+  EXPECT_NE(why.find("robot_base_to_shoulder_rotation norm = 2"), std::string::npos) << why;
 }
 
 class Injected : public ::testing::TestWithParam<std::pair<dds::StatusKind, std::string>> {};
