@@ -50,6 +50,14 @@ sent_imu=$(sed -n 's|^  rt/tonus/myo/imu/upper_arm: ||p' "$out/replay_summary.ya
 got_posture=$(sed -n 's|^  posture: ||p' "$out/monitor/summary.yaml")
 got_stiffness=$(sed -n 's|^  stiffness: ||p' "$out/monitor/summary.yaml")
 echo "== the subscriber received $got_posture postures and $got_stiffness stiffness estimates of $sent_imu upper-arm IMU samples sent"
+# The vertical direction (shoulder-frame z): the planar calibration cannot measure it, so K_zz
+# of the estimate is ~0 and the retuner designs D_zz for the configured floor (issue 12).
+column_mean() {  # file column: mean of the named CSV column over the rows (valid ones if any)
+  awk -F, -v col="$2" 'NR == 1 { for (i = 1; i <= NF; ++i) { if ($i == col) c = i; if ($i == "valid") v = i }; next }
+    c && (!v || $v == 1) { s += $c; n++ } END { if (n) printf "%.1f", s / n; else printf "n/a" }' "$1"
+}
+floor=$(sed -n 's|^ *unmeasured_stiffness_floor: *\([0-9.]*\).*|\1|p' "$root/deploy/config/retuner.yaml")
+echo "== vertical (z): mean estimated K_zz $(column_mean "$out/monitor/stiffness.csv" kzz) N/m (not measured: the calibration is planar), mean published D_zz $(column_mean "$out/monitor/admittance.csv" ddzz) N s/m, designed for the configured floor K_zz >= ${floor:-?} N/m (retuner.yaml unmeasured_stiffness_floor), not for a measured value"
 "${pipeline[@]}" status "${common[@]}" || true
 "${pipeline[@]}" stop "${common[@]}"
 echo "== what a DDS subscriber received"
