@@ -99,8 +99,9 @@ TEST(Cdr, GoldenLayoutOfBoundedString) {
   m.stability_margin = 1.5;
   m.passivity_margin = -0.25;
   const auto b = Serialize(m);
-  // 16 (stamps) + 27 doubles = 232: mode; 236: length; 240: "ok\0"; 248, 256: the margins.
-  ASSERT_EQ(b.size(), 4u + 264u);
+  // 16 (stamps) + 27 doubles = 232: mode; 236: length; 240: "ok\0"; 248, 256: the margins;
+  // 264: the 27 doubles of the robot-frame matrices (appended, issue 12).
+  ASSERT_EQ(b.size(), 4u + 264u + 216u);
   const uint8_t* body = b.data() + 4;
   EXPECT_EQ(body[232], 1);
   uint32_t len = 0;
