@@ -5,6 +5,10 @@ servo_rate_hz: 1000.0       # Hz, Retuner::Step rate: the passivity condition is
 publish_every: 10           # steps per controller/admittance sample: 100 Hz; the robot interpolates
                             # linearly between samples (see docs/services-control.md)
 robot_state_max_age_s: 0.1  # s, robot/state older than this is logged (monitoring only)
+# Robot base -> arm base (shoulder) rotation (x, y, z, w), v_shoulder = R v_robot. Must equal
+# posture.yaml's and stiffness.yaml's. The command is also published in the robot base frame
+# (m_d_robot, d_d_robot, k_d_robot = R' A R; docs/admittance.md "Frames").
+robot_base_to_shoulder_rotation: [0, 0, 0, 1]
 retuner:
   # --- bounds of the published set (eigenvalues of the 3x3 matrices) ---
   d_min:                  10.0     # N s/m, least robot damping (relaxed arm: easy guiding)
@@ -38,6 +42,10 @@ retuner:
   asymmetry_max:          0.5      # 1, ||K - K'||_F / (2 ||K||_F) above this is invalid
   unmeasured_stiffness_floor: 2000.0  # N/m, least vertical (z) stiffness designed/checked for:
                                       # the planar calibration cannot see z (0 disables)
+  # --- the estimate's lag (docs/admittance.md §6): every set also passes for K_H grown by
+  #     k_h_rate_max * estimate_lag_s = 475 N/m per eigenvalue (capped at k_h_max) ---
+  k_h_rate_max:           2500.0   # N/m per s, bound on how fast the arm can stiffen (0 disables)
+  estimate_lag_s:         0.19     # s, lag of the stiffness estimate behind the EMG
   stability:
     loop_delay_s: 0.03          # s, total actuation + measurement delay of the robot loop (per robot!)
     delay_margin_factor: 1.5    # 1, required delay margin T* >= 1.5 T (50 % delay uncertainty)

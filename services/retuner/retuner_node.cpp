@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,6 +23,9 @@ bool RetunerNodeConfig::IsValid(std::string* why) const {
     m << "publish_every = " << publish_every << " must be in [1, 1000] steps";
   else if (!(std::isfinite(robot_state_max_age_s) && robot_state_max_age_s > 0))
     m << "robot_state_max_age_s = " << robot_state_max_age_s << " must be > 0";
+  else if (const double n = Eigen::Vector4d(robot_base_to_shoulder_rotation.data()).norm();
+           !(std::abs(n - 1.0) <= 1e-6))
+    m << "robot_base_to_shoulder_rotation norm = " << n << " must be 1 (within 1e-6)";
   else
     return true;
   if (why) *why = m.str();
@@ -141,8 +145,13 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
                  config_.robot_state_max_age_s);
   }
 
-  last_cmd_ = retuner_.Step(now_ns, estimate, link());
+  // The exact check (~0.3 ms per arm) runs only on the steps that are published (100 Hz), not
+  // at the servo rate: the steps in between repeat the last checked choice and are never
+  // published, so no published set is unchecked.
+  const bool publish_now = since_publish_ + 1 >= config_.publish_every || !published_once_;
+  last_cmd_ = retuner_.Step(now_ns, estimate, link(), publish_now);
   ++counters_.steps;
+  if (last_cmd_.stability_checked) ++counters_.checked_steps;
   if (last_cmd_.mode != last_mode_ || last_cmd_.reason != last_reason_) {
     if (last_cmd_.mode != last_mode_)
       spdlog::info("mode {} -> {} ({}: {})", admittance::ToString(last_mode_),
@@ -151,9 +160,10 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
     last_mode_ = last_cmd_.mode;
     last_reason_ = last_cmd_.reason;
   }
-  if (!last_cmd_.stability_ok) ++counters_.unstable_steps;
+  if (last_cmd_.stability_checked && !last_cmd_.stability_ok) ++counters_.unstable_steps;
 
-  if (++since_publish_ >= config_.publish_every || !published_once_) {
+  ++since_publish_;
+  if (publish_now) {
     since_publish_ = 0;
     msg::AdmittanceCommand out = ToMessage(last_cmd_, config_.retuner, now_ns);
     PublishedSet now_set{now_ns, last_cmd_.m_d, last_cmd_.d_d};
@@ -181,6 +191,7 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
       counters_.min_segment_passivity =
           std::min(counters_.min_segment_passivity, out.passivity_margin);
     }
+    FillRobotFrame(config_.robot_base_to_shoulder_rotation, &out);
     last_published_ = now_set;
     published_once_ = true;
     if (publisher_->Publish(out))
@@ -242,6 +253,19 @@ msg::AdmittanceCommand RetunerNode::ToMessage(const admittance::AdmittanceComman
   out.stability_margin = margin;
   out.passivity_margin = cmd.passivity_margin;
   return out;
+}
+
+void RetunerNode::FillRobotFrame(const std::array<double, 4>& q, msg::AdmittanceCommand* out) {
+  const Eigen::Matrix3d r = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).toRotationMatrix();
+  // F_robot = R' F_shoulder and x_shoulder = R x_robot, so A_robot = R' A_shoulder R.
+  auto rotate = [&](const std::array<double, 9>& a, std::array<double, 9>* b) {
+    Eigen::Matrix3d m;
+    for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = a[static_cast<std::size_t>(i)];
+    Put(r.transpose() * m * r, b);
+  };
+  rotate(out->m_d, &out->m_d_robot);
+  rotate(out->d_d, &out->d_d_robot);
+  rotate(out->k_d, &out->k_d_robot);
 }
 
 double RetunerNode::SegmentPassivity(const PublishedSet& a, const PublishedSet& b) {
