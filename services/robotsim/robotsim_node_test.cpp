@@ -151,7 +151,9 @@ TEST(ClosedLoop, RetuningStaysStableFixedLowDoesNotAndFixedHighNeedsMoreForce) {
   EXPECT_LT(low.min_delay_margin_s, 0.03);
   EXPECT_LT(retuned.relaxed_rms_force_n, 0.5 * high.relaxed_rms_force_n);
   EXPECT_LT(retuned.relaxed_peak_force_n, 0.5 * high.relaxed_peak_force_n);
-  EXPECT_LT(retuned.relaxed_work_j, 0.6 * high.relaxed_work_j);
+  // 0.75, not 0.6: the sets are also designed for the stiffness reachable within the estimate's
+  // lag (issue 12), which costs relaxed-phase work (measured 0.71 of the fixed high set).
+  EXPECT_LT(retuned.relaxed_work_j, 0.75 * high.relaxed_work_j);
   // The node chain (10 ms commands, interpolated) stays close to the library's own closed loop,
   // which applies every 1 kHz step directly.
   const robotsim::ScenarioResult lib =

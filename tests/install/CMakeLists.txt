@@ -1,5 +1,5 @@
 # Tests of what users get from `cmake --install` and `cpack -G DEB` (README "Install"), and of
-# --version on every binary. They run the real binaries; DDS domains 96 and 97 are theirs.
+# --version on every binary. They run the real binaries; the install run leases its two DDS domains (dds_with_domain).
 set(_programs "")
 foreach(_program ${TONUS_PROGRAMS})  # tools/cmake/TonusPrograms.cmake
   if(TARGET ${_program})
@@ -15,8 +15,8 @@ add_test(NAME install_version_of_every_binary
 # mount namespace), run the installed pipeline on the installed recording and compare its
 # estimates with the build tree's run of the same recording.
 add_test(NAME install_runs_without_source_and_build_trees
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR}
-          ${PROJECT_SOURCE_DIR} 96 97)
+  COMMAND ${TONUS_WITH_DOMAIN} 2 bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
+          ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} @DOMAIN@ @DOMAIN+1@)
 set_tests_properties(install_runs_without_source_and_build_trees PROPERTIES
   TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS integration RUN_SERIAL TRUE)
 

@@ -30,14 +30,27 @@ run_session() {
   mkdir -p "$out"
   "$pipeline" start --domain "$domain" --run-dir "$out/run" --lossless --log-level warn "$@"
   "$bin/tonus-monitor" --domain "$domain" --lossless --output "$out/monitor" --log-level warn \
-    >"$out/monitor.out" 2>"$out/monitor.err" &
+    --ready-file "$out/monitor.ready" >"$out/monitor.out" 2>"$out/monitor.err" &
   local monitor=$!
-  sleep 2
+  # Start the replay once every reader of the monitor has matched a writer (nothing is missed).
+  local waited=0
+  until [[ -e "$out/monitor.ready" ]]; do
+    ((waited++ < 600)) || { echo "FAIL: the monitor never matched the pipeline's writers"; return 1; }
+    sleep 0.1
+  done
   "$bin/tonus-replay" --domain "$domain" --lossless --max-speed --wait-subscribers 1 \
     --myo-upper "$recording/upper_arm" --myo-forearm "$recording/forearm" \
     --robot "$recording/robot_state.csv" --log-level warn >"$out/replay.out" 2>&1 ||
     { cat "$out/replay.out"; "$pipeline" stop --run-dir "$out/run" "$@"; kill "$monitor"; return 1; }
-  sleep 3  # the chain drains into the monitor
+  # The chain drains into the monitor: wait until the replay-driven CSVs stop growing for 3 s
+  # (the monitor flushes after each batch; admittance never stops, so it is not counted).
+  local last="" now stable=0 polls=0
+  while ((stable < 30)); do
+    now=$(cat "$out"/monitor/{posture,coactivation,stiffness,impedance}.csv 2>/dev/null | wc -l)
+    if [[ $now == "$last" ]]; then ((++stable)); else stable=0 last=$now; fi
+    ((polls++ < 1200)) || { echo "FAIL: the monitor's files kept growing for 120 s"; return 1; }
+    sleep 0.1
+  done
   kill -INT "$monitor"
   wait "$monitor" || true
   "$pipeline" stop --run-dir "$out/run" "$@" >/dev/null
