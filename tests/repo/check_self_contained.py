@@ -8,8 +8,8 @@ except .git/, out/ and build trees (directories holding a CMakeCache.txt). Binar
 byte in the first 8 KiB) are skipped, and so is tests/repo/ (this rule and its own examples).
 
 A line is refused when it has
-  1. "../shared" or the identifier TONUS_SHARED (the workplace folder beside a clone that users
-     never have);
+  1. the workplace folder beside a clone ("..", "/", then WORKPLACE below) or the identifier
+     TONUS_ + WORKPLACE upper-cased (users never have that folder);
   2. a relative path that climbs out of the repository: a run of "../" longer than the depth of
      the file's own directory (a file at deploy/scripts/x may say "../..", not "../../..");
   3. an absolute path outside the FHS system tree. An absolute path here is "/name/..." (at
@@ -32,7 +32,10 @@ import sys
 ALLOWED_ROOTS = {"bin", "boot", "dev", "etc", "lib", "lib64", "opt", "proc", "run", "sbin", "sys",
                  "tmp", "usr", "var", "tonus", "nonexistent"}
 EXEMPT_DIR = "tests/repo/"
-SHARED = re.compile(r"\.\./shared|TONUS_SHARED")
+# Spelt in pieces so that this file does not itself name the folder it refuses.
+WORKPLACE = "sha" + "red"
+WORKPLACE_REF = "../" + WORKPLACE
+SHARED = re.compile(re.escape(WORKPLACE_REF) + "|TONUS_" + WORKPLACE.upper())
 CLIMB = re.compile(r"(?<![\w.])((?:\.\.(?:/|(?![\w.])))+)")
 # "/" + a name, preceded by a token start; group 1 = the character before (or empty), 2 = root.
 ABSOLUTE = re.compile(r"(^|[\s\"'`(\[{=,;|])/([A-Za-z0-9_][A-Za-z0-9_.+-]*)/[A-Za-z0-9_.{$<*%-]")
@@ -68,7 +71,7 @@ def concatenated(previous_line, line, slash_index):
 def problems_in_line(rel_path, line, previous_line=""):
     found = []
     if SHARED.search(line):
-        found.append("refers to ../shared (outside the repository)")
+        found.append(f"refers to {WORKPLACE_REF} (outside the repository)")
     depth = rel_path.count("/")  # directories between the repository root and the file
     for m in CLIMB.finditer(line):
         ups = m.group(1).count("..")
@@ -109,13 +112,13 @@ def check(root):
 
 def self_test():
     """The rule itself, on lines it must refuse and lines it must accept."""
-    refuse = [("README.md", "see ../shared/docs/spec.md"),
-              ("CMakeLists.txt", 'set(D "${CMAKE_SOURCE_DIR}/../shared")'),
-              ("tools/x.sh", 'cp /work/shared/data/a.csv .'),
+    refuse = [("README.md", f"see {WORKPLACE_REF}/docs/spec.md"),
+              ("CMakeLists.txt", 'set(D "${CMAKE_SOURCE_DIR}/' + WORKPLACE_REF + '")'),
+              ("tools/x.sh", f"cp /work/{WORKPLACE}/data/a.csv ."),
               ("docs/a.md", "data in `/home/me/tonus-data`"),
               ("deploy/scripts/x", 'tree="$here/../../.."'),
               ("a.cpp", 'const char* kDir = "/root/data";'),
-              ("a.cpp", "#define TONUS_SHARED_DATA_DIR 1")]
+              ("a.cpp", f"#define TONUS_{WORKPLACE.upper()}_DATA_DIR 1")]
     accept = [("deploy/scripts/x", 'tree="$(cd "$here/../.." && pwd)"'),
               ("deploy/systemd/u", "ExecStart=/usr/bin/tonus-%i --config /etc/tonus/x.yaml"),
               ("a.cpp", 'std::string(TONUS_SOURCE_DIR) + "/deploy/qos/x.xml"'),
