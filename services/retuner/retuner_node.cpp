@@ -55,9 +55,9 @@ RetunerNode::RetunerNode(const RetunerNodeConfig& config, dds::Transport& transp
   std::string why;
   if (!config_.IsValid(&why)) throw std::invalid_argument(why);
   impedance_sub_ = transport.CreateSubscriber<msg::ArmImpedance>(endpoint);
-  dds::EndpointOptions robot = endpoint;  // replayed with the rest under --lossless
-  robot.overflow = dds::Overflow::kDropOldest;
-  robot_sub_ = transport.CreateSubscriber<msg::RobotState>(robot);
+  // Replayed with the rest: under --lossless it holds the writer back like every other reader
+  // (a drop here made a loaded lossless run exit 3); live, the default drops the oldest.
+  robot_sub_ = transport.CreateSubscriber<msg::RobotState>(endpoint);
   dds::EndpointOptions command = endpoint;
   command.profile.clear();  // the command is live-only (tonus_command), never replayed
   command.overflow = dds::Overflow::kDropOldest;
