@@ -7,6 +7,8 @@ target_link_libraries(tonus_robotsim_node PUBLIC tonus_dds tonus_robotsim tonus_
 tonus_service_executable(NAME robotsim SOURCES main.cpp DEPS tonus_robotsim_node)
 tonus_test(NAME robotsim_node_test SOURCES robotsim_node_test.cpp
            DEPS tonus_robotsim_node tonus_retuner_node tonus_dds)
+target_compile_definitions(robotsim_node_test PRIVATE
+  TONUS_CLOSED_LOOP_DIR="${CMAKE_BINARY_DIR}/closed_loop")
 
 # Closed loop over real Fast DDS (3 leased domains): tonus-robotsim <-> tonus-retuner, and the
 # two fixed sets; traces in the run's private TMPDIR, removed on success (run the script by hand

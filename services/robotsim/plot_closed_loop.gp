@@ -1,7 +1,7 @@
 # Closed-loop figure (docs/services-control.md): gnuplot -e "dir='<csv dir>'; out='<png>'" plot_closed_loop.gp
 # CSV columns (robotsim::WriteScenarioCsv): 1 t, 2-4 x y z, 5-7 vx vy vz, 8-10 fx fy fz,
 # 11-13 x_ref.., 14 k_h_max, 15 d_d_max, 16 d_d_min, 17 m_d_max, 18 mode, 19 delay_margin_s.
-if (!exists("dir")) dir = "out/closed_loop"  # e.g. TONUS_CLOSED_LOOP_DIR=out/closed_loop build/tests/robotsim_node_test
+if (!exists("dir")) dir = "build/closed_loop"
 if (!exists("out")) out = "docs/figures/closed_loop.png"
 set terminal pngcairo size 1100,1000 font ",10"
 set output out

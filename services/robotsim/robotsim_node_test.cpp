@@ -5,19 +5,16 @@
 // docs/admittance.md: retuning stays stable when the arm stiffens, fixed low damping does not,
 // and retuning needs less operator force than fixed high damping.
 
-#include "services/robotsim/robotsim_node.hpp"
-
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <stdexcept>
 #include <vector>
 
 #include "dds/in_memory_transport.hpp"
 #include "services/retuner/retuner_node.hpp"
+#include "services/robotsim/robotsim_node.hpp"
 
 namespace tonus::robotsim_service {
 namespace {
@@ -26,10 +23,8 @@ constexpr int64_t kMs = 1'000'000;
 
 TEST(RobotsimNode, PublishesStateAndTrueImpedanceAtTheirRates) {
   dds::InMemoryTransport transport;
-  auto states =
-      transport.CreateSubscriber<msg::RobotState>({"", "", 10000, dds::Overflow::kDropNewest});
-  auto imps =
-      transport.CreateSubscriber<msg::ArmImpedance>({"", "", 10000, dds::Overflow::kDropNewest});
+  auto states = transport.CreateSubscriber<msg::RobotState>({"", "", 10000, dds::Overflow::kDropNewest});
+  auto imps = transport.CreateSubscriber<msg::ArmImpedance>({"", "", 10000, dds::Overflow::kDropNewest});
   RobotsimNodeConfig config;
   config.publish_true_impedance = true;
   config.controller = "fixed_high";
@@ -54,8 +49,7 @@ TEST(RobotsimNode, PublishesStateAndTrueImpedanceAtTheirRates) {
 
 TEST(RobotsimNode, RendersTheCommandedAdmittanceLikeTheLibraryRobot) {
   dds::InMemoryTransport transport;
-  auto states =
-      transport.CreateSubscriber<msg::RobotState>({"", "", 10000, dds::Overflow::kDropNewest});
+  auto states = transport.CreateSubscriber<msg::RobotState>({"", "", 10000, dds::Overflow::kDropNewest});
   RobotsimNodeConfig config;
   config.command_interpolation_s = 0.01;
   RobotsimNode node(config, transport, {});
@@ -94,8 +88,7 @@ TEST(RobotsimNode, RendersTheCommandedAdmittanceLikeTheLibraryRobot) {
     ASSERT_NEAR((got.position - st.position).norm(), 0.0, 1e-12) << i;
     if (i == 1999) {
       msg::RobotState last;
-      while (states->Take(&last)) {
-      }
+      while (states->Take(&last)) {}
       EXPECT_NEAR(last.position[0], st.position.x(), 1e-12);
       EXPECT_NEAR(last.wrench[0], -f.x(), 1e-12);  // handle on hand = -F_h
     }
@@ -128,49 +121,26 @@ robotsim::ScenarioResult ClosedLoop(const std::string& controller, RobotsimNodeC
   return sim.Result();
 }
 
-// The traces go to TONUS_CLOSED_LOOP_DIR when it is set (kept, for plotting), else to a private
-// directory of this run that is removed when the test passes: two suites running at once never
-// share a file.
-struct OutDir {
-  std::string path;
-  bool keep = false;
-  OutDir() {
-    if (const char* dir = std::getenv("TONUS_CLOSED_LOOP_DIR"); dir != nullptr && *dir != '\0') {
-      path = dir;
-      keep = true;
-      std::filesystem::create_directories(path);
-    } else {
-      std::string tmpl =
-          (std::filesystem::temp_directory_path() / "tonus_closed_loop_XXXXXX").string();
-      if (mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed: " + tmpl);
-      path = tmpl;
-    }
-  }
-  ~OutDir() {
-    if (!keep && !::testing::Test::HasFailure()) std::filesystem::remove_all(path);
-  }
-};
+std::string OutDir() {
+  const std::string dir = std::string(TONUS_CLOSED_LOOP_DIR);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
 
 TEST(ClosedLoop, RetuningStaysStableFixedLowDoesNotAndFixedHighNeedsMoreForce) {
   RobotsimNodeCounters counters;
   const robotsim::ScenarioResult retuned = ClosedLoop("command", &counters);
   const robotsim::ScenarioResult low = ClosedLoop("fixed_low", nullptr);
   const robotsim::ScenarioResult high = ClosedLoop("fixed_high", nullptr);
-  const OutDir out;
-  robotsim::WriteScenarioCsv(out.path + "/retuned.csv", retuned);
-  robotsim::WriteScenarioCsv(out.path + "/fixed_low.csv", low);
-  robotsim::WriteScenarioCsv(out.path + "/fixed_high.csv", high);
-  std::printf("closed loop (nodes, in-memory transport, T = 30 ms): CSV in %s%s\n",
-              out.path.c_str(),
-              out.keep ? "" : " (removed on success; set TONUS_CLOSED_LOOP_DIR to keep)");
-  for (const auto& [name, r] :
-       {std::pair<const char*, const robotsim::ScenarioResult*>{"retuned", &retuned},
-        {"fixed_low", &low},
-        {"fixed_high", &high}})
-    std::printf(
-        "%-10s relaxed RMS %.2f N peak %.1f N work %.2f J | growth %.3g | min T* %.1f ms%s\n", name,
-        r->relaxed_rms_force_n, r->relaxed_peak_force_n, r->relaxed_work_j, r->growth_ratio,
-        1e3 * r->min_delay_margin_s, r->diverged ? " DIVERGED" : "");
+  robotsim::WriteScenarioCsv(OutDir() + "/retuned.csv", retuned);
+  robotsim::WriteScenarioCsv(OutDir() + "/fixed_low.csv", low);
+  robotsim::WriteScenarioCsv(OutDir() + "/fixed_high.csv", high);
+  std::printf("closed loop (nodes, in-memory transport, T = 30 ms): CSV in %s\n", OutDir().c_str());
+  for (const auto& [name, r] : {std::pair<const char*, const robotsim::ScenarioResult*>{"retuned", &retuned},
+                                {"fixed_low", &low}, {"fixed_high", &high}})
+    std::printf("%-10s relaxed RMS %.2f N peak %.1f N work %.2f J | growth %.3g | min T* %.1f ms%s\n",
+                name, r->relaxed_rms_force_n, r->relaxed_peak_force_n, r->relaxed_work_j,
+                r->growth_ratio, 1e3 * r->min_delay_margin_s, r->diverged ? " DIVERGED" : "");
   ASSERT_EQ(retuned.samples.size(), 7000u);
   EXPECT_FALSE(retuned.diverged);
   EXPECT_LT(retuned.growth_ratio, 0.01);
