@@ -24,7 +24,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 constexpr std::size_t kTrimSamples = 100;  // 0.5 s at 200 Hz dropped at each label change
 constexpr int kFistLabel = 7;
-constexpr double kDiffStep = 2e-3;         // s, central-difference step of the motion
+constexpr double kDiffStep = 2e-3;  // s, central-difference step of the motion
 
 using Sample = std::array<int8_t, kEmgChannels>;
 
@@ -39,8 +39,8 @@ void ReadMyoReadings(const std::string& path, std::vector<Sample>* samples,
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const auto values = core::ParseNumericFields(line, path, number);
     if (values.size() != kEmgChannels + 1)
-      throw core::InputError(path, number, "", "expected 9 fields, got " +
-                                                   std::to_string(values.size()));
+      throw core::InputError(path, number, "",
+                             "expected 9 fields, got " + std::to_string(values.size()));
     Sample s;
     for (std::size_t c = 0; c < kEmgChannels; ++c) {
       const double v = values[c];
@@ -84,19 +84,27 @@ std::array<double, kEmgChannels> Rms(const std::vector<Sample>& samples) {
 
 double Activation(const SynthesisOptions& o, ActivationLevel level) {
   switch (level) {
-    case ActivationLevel::kMid: return o.mid_activation;
-    case ActivationLevel::kHigh: return o.high_activation;
-    case ActivationLevel::kMvc: return 1.0;
-    default: return 0.0;
+    case ActivationLevel::kMid:
+      return o.mid_activation;
+    case ActivationLevel::kHigh:
+      return o.high_activation;
+    case ActivationLevel::kMvc:
+      return 1.0;
+    default:
+      return 0.0;
   }
 }
 
 const char* LevelName(ActivationLevel level) {
   switch (level) {
-    case ActivationLevel::kMid: return "mid";
-    case ActivationLevel::kHigh: return "high";
-    case ActivationLevel::kMvc: return "mvc";
-    default: return "rest";
+    case ActivationLevel::kMid:
+      return "mid";
+    case ActivationLevel::kHigh:
+      return "high";
+    case ActivationLevel::kMvc:
+      return "mvc";
+    default:
+      return "rest";
   }
 }
 
@@ -112,6 +120,18 @@ struct Kinematics {
   arm::ArmFrames frames;
   Eigen::Vector3d band_position[2];
 };
+
+// The band's reading: the shared model, or (mount_turn_rad != 0) the band turned about its
+// segment's DH z axis before the mounting.
+Eigen::Quaterniond BandOrientation(const arm::ArmFrames& frames, arm::Segment segment,
+                                   const arm::ArmbandMounting& mounting, double turn_rad) {
+  if (turn_rad == 0.0) return arm::ArmbandOrientation(frames, segment, mounting);
+  return (Eigen::Quaterniond(Eigen::AngleAxisd(mounting.heading, Eigen::Vector3d::UnitZ())) *
+          Eigen::Quaterniond(frames.rotation[arm::SegmentFrame(segment)]) *
+          Eigen::Quaterniond(Eigen::AngleAxisd(turn_rad, Eigen::Vector3d::UnitZ())) *
+          arm::MountingRotation(mounting.roll))
+      .normalized();
+}
 
 Kinematics KinematicsAt(const SessionScenario& scenario, const SynthesisOptions& o, double t) {
   Kinematics k;
@@ -129,7 +149,8 @@ Kinematics KinematicsAt(const SessionScenario& scenario, const SynthesisOptions&
 bool SynthesisOptions::IsValid(std::string* why) const {
   std::ostringstream m;
   const auto positive = [&](const char* name, double v) {
-    if (m.str().empty() && !(v > 0.0 && std::isfinite(v))) m << name << " = " << v << " must be > 0";
+    if (m.str().empty() && !(v > 0.0 && std::isfinite(v)))
+      m << name << " = " << v << " must be > 0";
   };
   const auto non_negative = [&](const char* name, double v) {
     if (m.str().empty() && !(v >= 0.0 && std::isfinite(v)))
@@ -142,6 +163,11 @@ bool SynthesisOptions::IsValid(std::string* why) const {
   positive("calibration_hold_s", calibration_hold_s);
   positive("mvc_s", mvc_s);
   non_negative("settle_s", settle_s);
+  non_negative("check_hold_s", check_hold_s);
+  if (m.str().empty() && !check_posture.allFinite()) m << "check_posture must be finite";
+  for (const auto* band : {&upper, &forearm})
+    if (m.str().empty() && !std::isfinite(band->mount_turn_rad))
+      m << band->directory << ".mount_turn_rad = " << band->mount_turn_rad << " must be finite";
   positive("move_s", move_s);
   non_negative("hold_s", hold_s);
   if (m.str().empty() && repetitions < 0) m << "repetitions = " << repetitions << " must be >= 0";
@@ -195,7 +221,8 @@ SessionScenario BuildScenario(const SynthesisOptions& o) {
   if (!o.IsValid(&why)) throw std::invalid_argument("SynthesisOptions: " + why);
   for (const auto& [name, p] : {std::pair{"p5", o.p5}, std::pair{"p7", o.p7}}) {
     const auto ik = arm::SolvePlanarIk(o.arm, p);
-    if (!ik.reachable) throw std::runtime_error(std::string("SynthesisOptions.") + name + ": " + ik.reason);
+    if (!ik.reachable)
+      throw std::runtime_error(std::string("SynthesisOptions.") + name + ": " + ik.reason);
   }
   arm::ArmFrames frames;
   arm::ForwardKinematics(o.arm, arm::InitialConfiguration(), &frames);
@@ -213,6 +240,19 @@ SessionScenario BuildScenario(const SynthesisOptions& o) {
   add("calibration", o.calibration_hold_s, L::kRest, -1, true, reference, reference);
   add("mvc", o.mvc_s, L::kMvc, -1, true, reference, reference);
   add("settle", o.settle_s, L::kRest, -1, true, reference, reference);
+  if (o.check_hold_s > 0.0) {
+    const arm::JointVector q_init = arm::InitialConfiguration();
+    const auto joints = [&](const std::string& name, double duration, const arm::JointVector& from,
+                            const arm::JointVector& to) {
+      add(name, duration, L::kRest, -1, false, reference, reference);
+      s.phases.back().joint_space = true;
+      s.phases.back().q_from = from;
+      s.phases.back().q_to = to;
+    };
+    joints("to_check", o.move_s, q_init, o.check_posture);
+    joints("check", o.check_hold_s, o.check_posture, o.check_posture);
+    joints("from_check", o.move_s, o.check_posture, q_init);
+  }
   add("approach", o.move_s, L::kRest, -1, false, reference, o.p5);
   for (int r = 0; r < o.repetitions; ++r) {
     const L level = o.levels[static_cast<std::size_t>(r) % o.levels.size()];
@@ -239,7 +279,9 @@ ScenarioState EvaluateScenario(const SessionScenario& scenario, const SynthesisO
   state.activation = Activation(o, phase.level);
   const double tau = (t - phase.start_s) / (phase.end_s - phase.start_s);
   state.palm = phase.from + MinimumJerk(tau) * (phase.to - phase.from);
-  if (phase.at_reference) {
+  if (phase.joint_space) {
+    state.q = phase.q_from + MinimumJerk(tau) * (phase.q_to - phase.q_from);
+  } else if (phase.at_reference) {
     state.q = arm::InitialConfiguration();
   } else {
     state.q = arm::SolvePlanarIk(o.arm, state.palm).q;
@@ -269,7 +311,8 @@ EmgSource LoadEmgSource(const std::string& session_dir) {
     order[c] = static_cast<int>(c);
   }
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return source.contrast[static_cast<std::size_t>(a)] > source.contrast[static_cast<std::size_t>(b)];
+    return source.contrast[static_cast<std::size_t>(a)] >
+           source.contrast[static_cast<std::size_t>(b)];
   });
   source.channels = {order[0], order[1]};
   // Stationary amplitude: gain = global RMS / RMS over the centred 1 s (cyclic: the material is
@@ -331,13 +374,17 @@ SynthesisSummary SynthesizeSession(const SynthesisOptions& o) {
 
     // EMG: consecutive real samples from seeded start offsets.
     std::vector<EmgRecord> emg(count(o.emg_rate_hz));
-    std::size_t rest_i = std::uniform_int_distribution<std::size_t>(0, source.rest.size() - 1)(rng_emg);
+    std::size_t rest_i =
+        std::uniform_int_distribution<std::size_t>(0, source.rest.size() - 1)(rng_emg);
     std::size_t active_i =
         std::uniform_int_distribution<std::size_t>(0, source.active.size() - 1)(rng_emg);
     const int64_t emg_period = Period(o.emg_rate_hz);
     for (std::size_t k = 0; k < emg.size(); ++k) {
       emg[k].stamp_ns = t0 + static_cast<int64_t>(k) * emg_period;
-      const double m = EvaluateScenario(scenario, o, static_cast<double>(static_cast<int64_t>(k) * emg_period) * 1e-9).activation;
+      const double m =
+          EvaluateScenario(scenario, o,
+                           static_cast<double>(static_cast<int64_t>(k) * emg_period) * 1e-9)
+              .activation;
       const Sample& rest = source.rest[rest_i];
       const Sample& active = source.active[active_i];
       const auto& gain = source.active_gain[active_i];
@@ -362,30 +409,33 @@ SynthesisSummary SynthesizeSession(const SynthesisOptions& o) {
       const Kinematics before = KinematicsAt(scenario, o, t - kDiffStep);
       const Kinematics after = KinematicsAt(scenario, o, t + kDiffStep);
       // Model orientation (sensor -> armband world), exactly the posture estimator's model.
-      const Eigen::Quaterniond q_model = arm::ArmbandOrientation(now.frames, segments[b], mounting);
+      const Eigen::Quaterniond q_model =
+          BandOrientation(now.frames, segments[b], mounting, band.mount_turn_rad);
       // Gyro: body rate of the drift-free model (the drift is a fusion artefact, not a rotation).
       const Eigen::Quaterniond q_before =
-          arm::ArmbandOrientation(before.frames, segments[b], band.mounting);
+          BandOrientation(before.frames, segments[b], band.mounting, band.mount_turn_rad);
       const Eigen::Quaterniond q_after =
-          arm::ArmbandOrientation(after.frames, segments[b], band.mounting);
+          BandOrientation(after.frames, segments[b], band.mounting, band.mount_turn_rad);
       Eigen::Quaterniond q_rel = q_before.conjugate() * q_after;
       if (q_rel.w() < 0) q_rel.coeffs() *= -1.0;
       const Eigen::AngleAxisd rel(q_rel);
       Eigen::Vector3d gyro = rel.axis() * rel.angle() / (2.0 * kDiffStep);  // rad/s, sensor frame
       // Accelerometer: specific force a - g in the sensor frame; the armband world is gravity
       // aligned and only turned about z by its heading, so the vertical is the base's.
-      const Eigen::Vector3d a_base = (after.band_position[b] - 2.0 * now.band_position[b] +
-                                      before.band_position[b]) /
-                                     (kDiffStep * kDiffStep);
+      const Eigen::Vector3d a_base =
+          (after.band_position[b] - 2.0 * now.band_position[b] + before.band_position[b]) /
+          (kDiffStep * kDiffStep);
       const Eigen::Vector3d gravity(0.0, 0.0, -kStandardGravity);
       const Eigen::Vector3d f_base = a_base - gravity;
-      const Eigen::Vector3d f_world = Eigen::AngleAxisd(mounting.heading, Eigen::Vector3d::UnitZ()) * f_base;
+      const Eigen::Vector3d f_world =
+          Eigen::AngleAxisd(mounting.heading, Eigen::Vector3d::UnitZ()) * f_base;
       Eigen::Vector3d accel = q_model.conjugate() * f_world;  // m/s^2, sensor frame
       // Noise.
       const Eigen::Vector3d n(normal(rng_imu), normal(rng_imu), normal(rng_imu));
       const Eigen::Vector3d rot = sigma_rot * n;
       Eigen::Quaterniond q = q_model;
-      if (rot.norm() > 0.0) q = q_model * Eigen::Quaterniond(Eigen::AngleAxisd(rot.norm(), rot.normalized()));
+      if (rot.norm() > 0.0)
+        q = q_model * Eigen::Quaterniond(Eigen::AngleAxisd(rot.norm(), rot.normalized()));
       q.normalize();
       if (k > 0) Continue(previous, &q);
       previous = q;
@@ -426,8 +476,9 @@ SynthesisSummary SynthesizeSession(const SynthesisOptions& o) {
       s.orientation = Eigen::Quaterniond(pose.rotation()).normalized();
       if (k > 0) Continue(previous, &s.orientation);
       previous = s.orientation;
-      s.linear_velocity = (handle(t + kDiffStep).translation() - handle(t - kDiffStep).translation()) /
-                          (2.0 * kDiffStep);
+      s.linear_velocity =
+          (handle(t + kDiffStep).translation() - handle(t - kDiffStep).translation()) /
+          (2.0 * kDiffStep);
       for (int i = 0; i < 3; ++i) {
         s.force[i] = o.force_noise_n * normal(rng_robot);
         s.torque[i] = o.torque_noise_nm * normal(rng_robot);
@@ -467,8 +518,11 @@ SynthesisSummary SynthesizeSession(const SynthesisOptions& o) {
     core::WriteFileAtomically(
         summary.license,
         "The EMG samples in */emg-*.csv are derived (offset, scaled, clamped to int8) from the\n"
-        "myo-readings dataset, session " + o.myo_session + " (files 0.txt and 7.txt), under the\n"
-        "following licence:\n\n" + text.str());
+        "myo-readings dataset, session " +
+            o.myo_session +
+            " (files 0.txt and 7.txt), under the\n"
+            "following licence:\n\n" +
+            text.str());
   }
 
   // session.yaml: what was synthesised, for downstream calibration and for people.
@@ -481,13 +535,13 @@ SynthesisSummary SynthesizeSession(const SynthesisOptions& o) {
     y << YAML::Key << "duration_s" << YAML::Value << duration;
     y << YAML::Key << "myo_tag" << YAML::Value << tag;
     y << YAML::Key << "rates_hz" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-      << "emg" << YAML::Value << o.emg_rate_hz << YAML::Key << "imu" << YAML::Value
-      << o.imu_rate_hz << YAML::Key << "robot" << YAML::Value << o.robot_rate_hz << YAML::Key
-      << "truth" << YAML::Value << o.truth_rate_hz << YAML::EndMap;
+      << "emg" << YAML::Value << o.emg_rate_hz << YAML::Key << "imu" << YAML::Value << o.imu_rate_hz
+      << YAML::Key << "robot" << YAML::Value << o.robot_rate_hz << YAML::Key << "truth"
+      << YAML::Value << o.truth_rate_hz << YAML::EndMap;
     y << YAML::Key << "emg_channels" << YAML::Value << YAML::Comment("0-based; CSV column emg<c+1>")
       << YAML::Flow << YAML::BeginMap << YAML::Key << "biceps" << YAML::Value
-      << summary.emg_channels[0] << YAML::Key << "triceps" << YAML::Value
-      << summary.emg_channels[1] << YAML::EndMap;
+      << summary.emg_channels[0] << YAML::Key << "triceps" << YAML::Value << summary.emg_channels[1]
+      << YAML::EndMap;
     y << YAML::Key << "fist_rest_contrast" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (double c : source.contrast) y << c;
     y << YAML::EndSeq;
@@ -499,20 +553,29 @@ SynthesisSummary SynthesizeSession(const SynthesisOptions& o) {
       y << YAML::Key << band->directory << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
         << "heading_rad" << YAML::Value << band->mounting.heading << YAML::Key << "roll_rad"
         << YAML::Value << band->mounting.roll << YAML::Key << "position_fraction" << YAML::Value
-        << band->position_fraction << YAML::EndMap;
+        << band->position_fraction;
+      // Written only when set, so the default session's file is unchanged.
+      if (band->mount_turn_rad != 0.0)
+        y << YAML::Key << "mount_turn_rad" << YAML::Value << band->mount_turn_rad;
+      y << YAML::EndMap;
     }
     y << YAML::EndMap;
+    if (o.check_hold_s > 0.0) {
+      y << YAML::Key << "check_posture" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (int i = 0; i < 7; ++i) y << o.check_posture[i];
+      y << YAML::EndSeq;
+    }
     y << YAML::Key << "heading_drift_deg_per_min" << YAML::Value << o.heading_drift_deg_per_min;
     y << YAML::Key << "orientation_noise_deg" << YAML::Value << o.orientation_noise_deg;
     y << YAML::Key << "phases" << YAML::Value << YAML::BeginSeq;
     for (const auto& p : scenario.phases) {
-      y << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << p.name
-        << YAML::Key << "start_s" << YAML::Value << p.start_s << YAML::Key << "end_s"
-        << YAML::Value << p.end_s << YAML::Key << "level" << YAML::Value << LevelName(p.level)
-        << YAML::Key << "repetition" << YAML::Value << p.repetition << YAML::Key << "from"
-        << YAML::Value << YAML::Flow << YAML::BeginSeq << p.from.x() << p.from.y() << YAML::EndSeq
-        << YAML::Key << "to" << YAML::Value << YAML::Flow << YAML::BeginSeq << p.to.x()
-        << p.to.y() << YAML::EndSeq << YAML::EndMap;
+      y << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << p.name << YAML::Key
+        << "start_s" << YAML::Value << p.start_s << YAML::Key << "end_s" << YAML::Value << p.end_s
+        << YAML::Key << "level" << YAML::Value << LevelName(p.level) << YAML::Key << "repetition"
+        << YAML::Value << p.repetition << YAML::Key << "from" << YAML::Value << YAML::Flow
+        << YAML::BeginSeq << p.from.x() << p.from.y() << YAML::EndSeq << YAML::Key << "to"
+        << YAML::Value << YAML::Flow << YAML::BeginSeq << p.to.x() << p.to.y() << YAML::EndSeq
+        << YAML::EndMap;
     }
     y << YAML::EndSeq << YAML::EndMap;
     summary.session_yaml = (fs::path(o.output_dir) / "session.yaml").string();

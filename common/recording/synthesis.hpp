@@ -7,6 +7,8 @@
 //   calibration  hold at q_init (arm::InitialConfiguration()), rest EMG     calibration_hold_s
 //   mvc          hold at q_init, maximal co-contraction (activation 1)      mvc_s
 //   settle       hold at q_init, rest                                       settle_s
+//   (optional, check_hold_s > 0: to_check move_s, check hold check_hold_s, from_check move_s:
+//    minimum-jerk joint moves q_init -> check_posture -> q_init, rest)
 //   approach     minimum-jerk move of the palm from q_init's palm to P5     move_s
 //   repetition i (level = levels[i % levels.size()] throughout):
 //                hold P5 hold_s, move P5 -> P7 move_s, hold P7 hold_s, move P7 -> P5 move_s
@@ -55,24 +57,34 @@ struct ArmbandSynthesis {
   arm::ArmbandMounting mounting;        // heading [rad], roll [rad]
   double position_fraction = 0.5;       // where it sits along its segment, from the proximal
                                         // joint [1] (accelerometer lever arm)
+  // rad, a wearing error: the band turned about its segment's DH z axis (the elbow flexion axis
+  // for the upper arm) before the mounting: pi = worn the other way round (sensor x towards the
+  // proximal joint), a few degrees = off the segment axis. At q_init both are invisible to the
+  // hold (issue 13; the posture service's check posture sees them). 0: the model exactly.
+  double mount_turn_rad = 0.0;
 };
 
 struct SynthesisOptions {
-  std::string output_dir;             // created if missing; existing files are replaced
-  std::string myo_readings_dir;       // e.g. deploy/data/myo-readings (holds LICENSE and
-                                      // right-10000-1/{0,7}.txt); required
+  std::string output_dir;                     // created if missing; existing files are replaced
+  std::string myo_readings_dir;               // e.g. deploy/data/myo-readings (holds LICENSE and
+                                              // right-10000-1/{0,7}.txt); required
   std::string myo_session = "right-10000-1";  // session subdirectory of myo_readings_dir
   uint64_t seed = 12345;
   arm::ArmParameters arm = arm::ArmParameters::ThesisSubject();
 
-  Eigen::Vector2d p5{0.1, 0.3};  // m, base frame, shoulder height (the lead may adjust)
-  Eigen::Vector2d p7{0.2, 0.2};  // m
+  Eigen::Vector2d p5{0.1, 0.3};     // m, base frame, shoulder height (the lead may adjust)
+  Eigen::Vector2d p7{0.2, 0.2};     // m
   double calibration_hold_s = 3.0;  // s at q_init, rest (sensor-to-segment calibration)
   double mvc_s = 2.0;               // s at q_init, maximal co-contraction (MVC calibration)
   double settle_s = 1.0;            // s at q_init, rest, after the MVC
-  double move_s = 1.5;              // s per minimum-jerk move
-  double hold_s = 1.0;              // s per hold at P5 / P7
-  int repetitions = 3;              // P5 -> P7 -> P5 cycles
+  // s at the check posture (the posture service's second reference posture, calibration.check),
+  // reached from q_init and left back to it by minimum-jerk joint moves of move_s each, after the
+  // settle phase; 0: no check phase (the bundled session).
+  double check_hold_s = 0.0;
+  arm::JointVector check_posture = DefaultCheckPosture();  // rad
+  double move_s = 1.5;                                     // s per minimum-jerk move
+  double hold_s = 1.0;                                     // s per hold at P5 / P7
+  int repetitions = 3;                                     // P5 -> P7 -> P5 cycles
   std::vector<ActivationLevel> levels = {ActivationLevel::kRest, ActivationLevel::kMid,
                                          ActivationLevel::kHigh};  // per repetition, cycled
   double mid_activation = 0.3;   // fraction of MVC of level mid [1]
@@ -81,10 +93,10 @@ struct SynthesisOptions {
   std::array<int, 2> emg_channels = {-1, -1};  // 0-based (biceps, triceps) channels to report;
                                                // -1: highest fist-vs-rest contrast
 
-  double emg_rate_hz = 200.0;   // Myo EMG
-  double imu_rate_hz = 50.0;    // Myo orientation / accel / gyro
-  double robot_rate_hz = 200.0; // robot state, 100..500
-  double truth_rate_hz = 100.0; // truth.csv
+  double emg_rate_hz = 200.0;                    // Myo EMG
+  double imu_rate_hz = 50.0;                     // Myo orientation / accel / gyro
+  double robot_rate_hz = 200.0;                  // robot state, 100..500
+  double truth_rate_hz = 100.0;                  // truth.csv
   int64_t start_stamp_ns = 1700000000000000000;  // ns since epoch of the first sample
 
   ArmbandSynthesis upper{"upper_arm", {0.6, 0.2}, 0.5};
@@ -100,18 +112,32 @@ struct SynthesisOptions {
   Eigen::Isometry3d handle_in_palm = Eigen::Isometry3d::Identity();  // handle pose in frame 7
 
   bool IsValid(std::string* why) const;
+
+  // q_init with the upper arm lowered 40 deg (q2 = -0.7 rad) and turned about its axis so the
+  // forearm points ~43 deg up (q3 = pi/2 + 1.1 rad): docs/posture.md's check posture.
+  static arm::JointVector DefaultCheckPosture() {
+    arm::JointVector q = arm::InitialConfiguration();
+    q[1] = -0.7;
+    q[2] += 1.1;
+    return q;
+  }
 };
 
 // One phase of the scenario.
 struct SynthesisPhase {
-  std::string name;          // calibration, mvc, settle, approach, hold_p5, to_p7, hold_p7, ...
-  double start_s = 0.0;      // s since start
+  std::string name;      // calibration, mvc, settle, approach, hold_p5, to_p7, hold_p7, ...
+  double start_s = 0.0;  // s since start
   double end_s = 0.0;
   ActivationLevel level = ActivationLevel::kRest;
-  int repetition = -1;       // -1 outside the repetitions
-  bool at_reference = false; // posture is q_init
+  int repetition = -1;                             // -1 outside the repetitions
+  bool at_reference = false;                       // posture is q_init
   Eigen::Vector2d from = Eigen::Vector2d::Zero();  // palm [m], start of the phase
   Eigen::Vector2d to = Eigen::Vector2d::Zero();    // palm [m], end (== from for holds)
+  // Joint-space phase (the check posture and the moves to and from it): q by minimum jerk from
+  // q_from to q_to; from/to are then q_init's palm (informational).
+  bool joint_space = false;
+  arm::JointVector q_from = arm::JointVector::Zero();  // rad
+  arm::JointVector q_to = arm::JointVector::Zero();    // rad
 };
 
 struct SessionScenario {
@@ -151,9 +177,9 @@ struct EmgSource {
 EmgSource LoadEmgSource(const std::string& session_dir);
 
 struct SynthesisSummary {
-  std::string upper_dir, forearm_dir;     // the Myo CSV sets (prefix "")
+  std::string upper_dir, forearm_dir;  // the Myo CSV sets (prefix "")
   std::string robot_state_csv, truth_csv, session_yaml, license;
-  std::array<int, 2> emg_channels{};      // biceps, triceps (0-based; emg<c+1> in the CSV)
+  std::array<int, 2> emg_channels{};  // biceps, triceps (0-based; emg<c+1> in the CSV)
   std::array<double, kEmgChannels> contrast{};
   std::size_t emg_samples = 0, imu_samples = 0, robot_samples = 0, truth_samples = 0;  // per
                                                                                        // armband

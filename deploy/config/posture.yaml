@@ -44,6 +44,20 @@ calibration:
   max_gravity_tilt_rad: 0.035     # rad (2 deg): hold rejected when an armband's mean
                                   # accelerometer is further from the up its orientation claims
                                   # (tilted world frame); no accelerometer: unchecked, warned
+  check:  # second reference posture (docs/posture.md "Checking the calibration")
+    mode: off  # off: hold only (applied, warned: a reversed band is not excluded; the bundled
+               # session has no check hold) | window: the check posture below must confirm it
+    # rad, q1..q7: q_init, upper arm lowered 40 deg, turned so the forearm points ~43 deg up
+    posture: [1.5707963267948966, -0.7, 2.6707963267948966, -1.5707963267948966,
+              -1.5707963267948966, 1.5707963267948966, 0]
+    start_s: 8.0    # s after the hold window's start: the check window (synthesiser
+    end_s: 10.0     # --check-hold 3: held 7.5..10.5 s)
+    min_samples: 10             # per armband in the window; fewer: unresolved, not applied
+    max_axis_error_rad: 0.052   # rad (3 deg): segment axis error at the check posture; above:
+                                # rejected (a reversed band shows twice the inclination)
+    min_inclination_rad: 0.52   # rad (30 deg): the posture must incline both segments this much
+    max_spread_rad: 0.087       # rad (5 deg): a sample further from the mean: the arm moved,
+                                # unresolved, not applied
   upper_arm: {heading_rad: 0, roll_rad: 0}  # fixed mode only: armband world heading about base
   forearm: {heading_rad: 0, roll_rad: 0}    # z and roll about the segment (synthesiser: upper
                                             # 0.6 / 0.2, forearm -0.9 / -0.3)

@@ -14,3 +14,5 @@ add_executable(sensing_probe sensing_probe.cpp)
 target_compile_options(sensing_probe PRIVATE ${TONUS_WARNINGS})
 target_link_libraries(sensing_probe PRIVATE tonus_dds CLI11::CLI11)
 set_target_properties(sensing_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+tonus_test(NAME posture_check_session_test SOURCES check_session_test.cpp
+  DEPS tonus_posture_node tonus_dds tonus_recording tonus_config tonus_core)

@@ -76,6 +76,52 @@ void Quaternion(config::ConfigReader& r, const std::string& path, Eigen::Quatern
   if (r.Numbers(path, &a)) *q = Eigen::Quaterniond(a[3], a[0], a[1], a[2]);
 }
 
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+// Inclination [rad] of a segment's distal axis (+y of its frame) from the horizontal.
+double Inclination(const arm::ArmFrames& frames, arm::Segment segment) {
+  return std::asin(std::min(1.0, std::abs(frames.rotation[arm::SegmentFrame(segment)](2, 1))));
+}
+
+bool CheckIsValid(const CheckConfig& c, const arm::ArmParameters& arm, double hold_s,
+                  std::ostringstream* s) {
+  if (!c.posture.allFinite()) {
+    *s << "calibration.check.posture must be 7 finite angles (rad)";
+  } else if (!(std::isfinite(c.start_s) && c.start_s >= hold_s && c.end_s > c.start_s &&
+               c.end_s <= 600.0)) {
+    *s << "calibration.check.start_s / end_s = " << c.start_s << " / " << c.end_s
+       << " s must satisfy calibration.hold_s = " << hold_s << " <= start_s < end_s <= 600";
+  } else if (c.min_samples < 1) {
+    *s << "calibration.check.min_samples = " << c.min_samples << " must be >= 1";
+  } else if (!(c.max_axis_error_rad > 0.0 && c.max_axis_error_rad < 0.5)) {
+    *s << "calibration.check.max_axis_error_rad = " << c.max_axis_error_rad
+       << " must be in (0, 0.5)";
+  } else if (!(c.min_inclination_rad > 0.0 && c.min_inclination_rad <= 1.5708)) {
+    *s << "calibration.check.min_inclination_rad = " << c.min_inclination_rad
+       << " must be in (0, pi/2]";
+  } else if (!(c.max_spread_rad > 0.0 && c.max_spread_rad < 1.0)) {
+    *s << "calibration.check.max_spread_rad = " << c.max_spread_rad << " must be in (0, 1)";
+  } else {
+    // A posture that leaves a segment near horizontal cannot show a reversal (the error of a
+    // reversed band is twice the inclination): refused here rather than passing vacuously.
+    arm::ArmFrames frames;
+    arm::ForwardKinematics(arm, c.posture, &frames);
+    for (arm::Segment seg : {arm::Segment::kUpperArm, arm::Segment::kForearm}) {
+      const double inclination = Inclination(frames, seg);
+      if (inclination < c.min_inclination_rad) {
+        *s << "calibration.check.posture inclines the "
+           << (seg == arm::Segment::kUpperArm ? "upper arm" : "forearm") << " by "
+           << inclination * kRadToDeg
+           << " deg, less than calibration.check.min_inclination_rad = " << c.min_inclination_rad
+           << " rad: it could not show a reversed band";
+        return false;
+      }
+    }
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 bool PostureNodeConfig::IsValid(std::string* why) const {
@@ -103,6 +149,8 @@ bool PostureNodeConfig::IsValid(std::string* why) const {
     s << "calibration.min_hold_samples = " << min_hold_samples << " must be >= 1";
   else if (!(max_gravity_tilt_rad > 0.0 && max_gravity_tilt_rad < 0.5))
     s << "calibration.max_gravity_tilt_rad = " << max_gravity_tilt_rad << " must be in (0, 0.5)";
+  else if (check.mode == CheckMode::kWindow && !CheckIsValid(check, arm, hold_s, &s))
+    ;  // s names the field
   else if (!std::isfinite(fixed_upper.heading) || !std::isfinite(fixed_upper.roll))
     s << "calibration.upper_arm.heading_rad / roll_rad = " << fixed_upper.heading << " / "
       << fixed_upper.roll << " must be finite";
@@ -159,12 +207,25 @@ PostureNode::PostureNode(const PostureNodeConfig& config, dds::Transport& transp
         static_cast<std::size_t>(std::ceil(config_.hold_s * config_.imu_rate_hz * 2)) + 16;
     upper_hold_.samples.reserve(imu);
     forearm_hold_.samples.reserve(imu);
+    if (config_.check.mode == CheckMode::kWindow) {
+      const auto check =
+          static_cast<std::size_t>(
+              std::ceil((config_.check.end_s - config_.check.start_s) * config_.imu_rate_hz * 2)) +
+          16;
+      upper_check_.samples.reserve(check);
+      forearm_check_.samples.reserve(check);
+    }
     robot_hold_.reserve(
         static_cast<std::size_t>(std::ceil(config_.hold_s * config_.robot_rate_hz * 1.2)) + 16);
     spdlog::info(
         "posture: hold calibration: the first {} s of each armband at the reference "
         "posture",
         config_.hold_s);
+    if (config_.check.mode == CheckMode::kWindow)
+      spdlog::info(
+          "posture: calibration check: the check posture held {}..{} s after the hold's "
+          "start; applied only when each segment's axis is within {:.2f} deg there",
+          config_.check.start_s, config_.check.end_s, config_.check.max_axis_error_rad * kRadToDeg);
   }
 }
 
@@ -196,6 +257,34 @@ void PostureNode::FeedHold(HoldWindow* w, const msg::ImuSample& s) {
   }
 }
 
+void PostureNode::FeedCheck(HoldWindow* w, const HoldWindow& hold, const msg::ImuSample& s) {
+  if (config_.calibration_mode != CalibrationMode::kHold ||
+      config_.check.mode != CheckMode::kWindow || estimator_.calibrated() || !hold.started)
+    return;
+  const int64_t begin =
+      hold.start_ns + static_cast<int64_t>(std::llround(config_.check.start_s * 1e9));
+  const int64_t end = hold.start_ns + static_cast<int64_t>(std::llround(config_.check.end_s * 1e9));
+  if (!w->started) {
+    w->started = true;
+    w->complete = false;
+    w->start_ns = begin;
+  }
+  if (w->complete || s.stamp_ns < begin) return;
+  if (s.stamp_ns >= end) {
+    w->complete = true;
+    return;
+  }
+  if (!UnitQuaternion(s.orientation, core::kUnitQuaternionTolerance) ||
+      w->samples.size() >= w->samples.capacity()) {
+    ++counters_.hold_samples_rejected;
+    return;
+  }
+  posture::ArmbandSample a;
+  a.stamp_ns = s.stamp_ns;
+  a.orientation = s.orientation;
+  w->samples.push_back(a);
+}
+
 namespace {
 // Mean orientation of a still hold: component mean after aligning signs with the first sample
 // (q ~ -q), normalised; for the spread of a hold (< a few degrees) it equals the eigenvector mean.
@@ -204,8 +293,7 @@ Eigen::Quaterniond MeanOrientation(const std::vector<posture::ArmbandSample>& sa
   const auto& o0 = samples.front().orientation;
   const Eigen::Vector4d first(o0[0], o0[1], o0[2], o0[3]);
   for (const auto& s : samples) {
-    const Eigen::Vector4d v(s.orientation[0], s.orientation[1], s.orientation[2],
-                            s.orientation[3]);
+    const Eigen::Vector4d v(s.orientation[0], s.orientation[1], s.orientation[2], s.orientation[3]);
     sum += v.dot(first) < 0.0 ? Eigen::Vector4d(-v) : v;
   }
   sum.normalize();
@@ -224,8 +312,8 @@ std::string PostureNode::GravityCheck() const {
       unchecked << (unchecked.tellp() > 0 ? ", " : "") << b.name;
       continue;
     }
-    const double tilt = posture::GravityTiltRad(MeanOrientation(b.w.samples),
-                                                b.w.accel_sum / b.w.accel_count);
+    const double tilt =
+        posture::GravityTiltRad(MeanOrientation(b.w.samples), b.w.accel_sum / b.w.accel_count);
     if (!(tilt <= config_.max_gravity_tilt_rad))
       problems << (problems.tellp() > 0 ? "; " : "") << b.name << " armband's world frame tilted "
                << tilt * 180.0 / 3.14159265358979323846
@@ -234,19 +322,47 @@ std::string PostureNode::GravityCheck() const {
   }
   if (problems.tellp() > 0) return problems.str();
   if (unchecked.tellp() > 0)
-    spdlog::warn("posture: no accelerometer in the hold of the {} armband: world-frame tilt not "
-                 "checked",
-                 unchecked.str());
+    spdlog::warn(
+        "posture: no accelerometer in the hold of the {} armband: world-frame tilt not "
+        "checked",
+        unchecked.str());
   return "";
 }
 
 void PostureNode::TryCalibrate() {
   if (config_.calibration_mode != CalibrationMode::kHold || estimator_.calibrated()) return;
   if (!upper_hold_.complete || !forearm_hold_.complete) return;
-  // The robot stream must have passed the window too (its states calibrate handle_to_palm),
-  // unless it is silent: the same rule as the pairing.
+  const bool check = config_.check.mode == CheckMode::kWindow;
   const auto hold_ns = static_cast<int64_t>(std::llround(config_.hold_s * 1e9));
   const int64_t window_end = upper_hold_.start_ns + hold_ns;
+  if (fit_pending_) {
+    // The hold fitted; apply it only when the check posture confirms it.
+    if (!upper_check_.complete || !forearm_check_.complete) return;
+    const int64_t check_end =
+        upper_hold_.start_ns + static_cast<int64_t>(std::llround(config_.check.end_s * 1e9));
+    const std::string problem = AxisCheck(pending_fit_);
+    posture::CalibrationSummary summary = pending_fit_;
+    if (problem.empty()) {
+      const bool use_robot = config_.handle_to_palm_from_hold && !robot_hold_.empty();
+      summary = estimator_.Calibrate(upper_hold_.samples, forearm_hold_.samples,
+                                     use_robot ? &robot_hold_ : nullptr);
+      std::ostringstream m;
+      m.precision(3);
+      m << summary.message << "; check posture: segment axes within "
+        << last_check_.upper_axis_error_rad * kRadToDeg << " (upper arm) and "
+        << last_check_.forearm_axis_error_rad * kRadToDeg << " (forearm) deg, limit "
+        << config_.check.max_axis_error_rad * kRadToDeg << " deg";
+      summary.message = m.str();
+    } else {
+      summary.applied = false;
+      summary.message = problem;
+      ++(last_check_.resolved ? counters_.checks_rejected : counters_.checks_unresolved);
+    }
+    FinishAttempt(summary, check_end);
+    return;
+  }
+  // The robot stream must have passed the window too (its states calibrate handle_to_palm),
+  // unless it is silent: the same rule as the pairing.
   if (config_.handle_to_palm_from_hold && !RobotReached(window_end)) return;
   ++counters_.calibration_attempts;
   posture::CalibrationSummary summary;
@@ -272,24 +388,114 @@ void PostureNode::TryCalibrate() {
       summary.message = tilt;
     } else {
       try {
-        summary = estimator_.Calibrate(upper_hold_.samples, forearm_hold_.samples,
-                                       use_robot ? &robot_hold_ : nullptr);
+        if (check) {
+          // Fit only (a scratch estimator): applied after the check window.
+          posture::PostureEstimator trial(config_.arm, config_.estimator);
+          summary = trial.Calibrate(upper_hold_.samples, forearm_hold_.samples,
+                                    use_robot ? &robot_hold_ : nullptr);
+        } else {
+          summary = estimator_.Calibrate(upper_hold_.samples, forearm_hold_.samples,
+                                         use_robot ? &robot_hold_ : nullptr);
+        }
       } catch (const std::exception& e) {
         summary.applied = false;
         summary.message = e.what();
       }
     }
   }
+  if (check && summary.applied) {
+    fit_pending_ = true;  // keep the hold's samples and robot states for the final Calibrate
+    pending_fit_ = summary;
+    spdlog::info("posture: hold fitted ({}); waiting for the check posture ({}..{} s)",
+                 summary.message, config_.check.start_s, config_.check.end_s);
+    TryCalibrate();  // the check windows may be complete already (samples out of order)
+    return;
+  }
+  FinishAttempt(summary, window_end);
+}
+
+std::string PostureNode::AxisCheck(const posture::CalibrationSummary& fit) {
+  last_check_ = CheckOutcome{};
+  last_check_.done = true;
+  arm::ArmFrames frames;
+  arm::ForwardKinematics(config_.arm, config_.check.posture, &frames);
+  std::ostringstream problems;
+  problems.precision(3);
+  bool resolved = true, passed = true;
+  const struct {
+    const char* name;
+    arm::Segment segment;
+    const HoldWindow& w;
+    const posture::ArmbandCalibration& calibration;
+    double* error;
+    bool* reversed;
+  } bands[] = {{"upper-arm", arm::Segment::kUpperArm, upper_check_, fit.upper,
+                &last_check_.upper_axis_error_rad, &last_check_.upper_reversed},
+               {"forearm", arm::Segment::kForearm, forearm_check_, fit.forearm,
+                &last_check_.forearm_axis_error_rad, &last_check_.forearm_reversed}};
+  const auto add = [&problems]() {
+    if (problems.tellp() > 0) problems << "; ";
+  };
+  for (const auto& b : bands) {
+    *b.error = std::numeric_limits<double>::quiet_NaN();
+    if (b.w.samples.size() < static_cast<std::size_t>(config_.check.min_samples)) {
+      add();
+      problems << b.name << " armband: " << b.w.samples.size()
+               << " samples in the check window (calibration.check.min_samples = "
+               << config_.check.min_samples
+               << "): a reversed band or one off the segment axis is not excluded, calibration "
+                  "not applied";
+      resolved = false;
+      continue;
+    }
+    const Eigen::Quaterniond mean = MeanOrientation(b.w.samples);
+    double spread = 0.0;
+    for (const auto& a : b.w.samples) {
+      const Eigen::Quaterniond q(a.orientation[3], a.orientation[0], a.orientation[1],
+                                 a.orientation[2]);
+      spread = std::max(spread, q.normalized().angularDistance(mean));
+    }
+    if (spread > config_.check.max_spread_rad) {
+      add();
+      problems << b.name << " armband moved during the check window: a sample "
+               << spread * kRadToDeg << " deg from their mean (calibration.check.max_spread_rad = "
+               << config_.check.max_spread_rad * kRadToDeg
+               << " deg): the check posture was not held, calibration not applied";
+      resolved = false;
+      continue;
+    }
+    *b.error = posture::SegmentAxisErrorRad(frames, b.segment, mean, b.calibration);
+    const double inclination = Inclination(frames, b.segment);
+    if (*b.error > config_.check.max_axis_error_rad) {
+      passed = false;
+      *b.reversed = *b.error > 1.5 * inclination;
+      add();
+      problems << b.name
+               << " armband rejected: at the check posture its calibrated segment axis is "
+               << *b.error * kRadToDeg << " deg off the true one (calibration.check."
+               << "max_axis_error_rad = " << config_.check.max_axis_error_rad * kRadToDeg << " deg)"
+               << (*b.reversed ? ", about twice the segment's inclination: the band is worn the "
+                                 "other way round (LED towards the shoulder); turn it round"
+                               : ": the band sits off the segment axis; straighten it");
+    }
+  }
+  last_check_.resolved = resolved;
+  last_check_.passed = resolved && passed;
+  return problems.str();
+}
+
+void PostureNode::FinishAttempt(posture::CalibrationSummary summary, int64_t valid_from_ns) {
   last_calibration_ = summary;
   if (summary.applied) {
     ++counters_.calibrations_applied;
-    calibrated_from_ns_ = window_end;
+    calibrated_from_ns_ = valid_from_ns;
     spdlog::info("posture: calibration applied (window from {} ns): {}", upper_hold_.start_ns,
                  summary.message);
     // One horizontal reference cannot tell a band worn the other way round (docs/posture.md).
-    spdlog::warn(
-        "posture: calibration from the q_init hold only: a band worn the other way round or off "
-        "the segment axis is not excluded (no second reference posture; docs/posture.md)");
+    if (config_.check.mode == CheckMode::kOff)
+      spdlog::warn(
+          "posture: calibration from the q_init hold only: a band worn the other way round or "
+          "off the segment axis is not excluded (calibration.check.mode off; docs/posture.md)");
   } else {
     spdlog::warn(
         "posture: calibration rejected (window from {} ns): {}; postures stay invalid, "
@@ -298,12 +504,13 @@ void PostureNode::TryCalibrate() {
   }
   // Either way the windows are done: free them (applied) or start over (rejected; the robot
   // states are filtered by the next window's times).
-  for (HoldWindow* w : {&upper_hold_, &forearm_hold_}) {
+  for (HoldWindow* w : {&upper_hold_, &forearm_hold_, &upper_check_, &forearm_check_}) {
     w->started = w->complete = false;
     w->samples.clear();
     w->accel_sum.setZero();
     w->accel_count = 0;
   }
+  fit_pending_ = false;
   if (summary.applied) robot_hold_.clear();
 }
 
@@ -401,6 +608,7 @@ void PostureNode::OnImu(const msg::ImuSample& s) {
     if (counters_.upper_samples == 1) first_upper_ns_ = newest_upper_ns_ = s.stamp_ns;
     newest_upper_ns_ = std::max(newest_upper_ns_, s.stamp_ns);
     FeedHold(&upper_hold_, s);
+    FeedCheck(&upper_check_, upper_hold_, s);
     TryCalibrate();
     if (pending_.full()) {  // 16 waiting: the oldest goes with what there is
       ++counters_.forced_pairings;
@@ -420,6 +628,7 @@ void PostureNode::OnImu(const msg::ImuSample& s) {
     forearm_absent_ = false;
     last_forearm_steady_ns_ = service::SteadyNowNs();
     FeedHold(&forearm_hold_, s);
+    FeedCheck(&forearm_check_, forearm_hold_, s);
     TryCalibrate();
   } else {
     ++counters_.unknown_armband;
@@ -442,7 +651,9 @@ void PostureNode::OnRobot(const msg::RobotState& s) {
   // Until calibrated, every usable robot state is kept (whatever the arrival order relative to
   // the IMU); TryCalibrate takes those inside the upper armband's window. When the buffer is full
   // the states older than hold_s behind the newest are dropped (no allocation).
-  if (config_.calibration_mode == CalibrationMode::kHold && !estimator_.calibrated()) {
+  // (Not while a fitted hold waits for its check posture: its states are the ones kept.)
+  if (config_.calibration_mode == CalibrationMode::kHold && !estimator_.calibrated() &&
+      !fit_pending_) {
     bool finite = true;
     for (double v : s.position) finite = finite && std::isfinite(v);
     if (finite && UnitQuaternion(s.orientation, core::kUnitQuaternionTolerance)) {
@@ -563,6 +774,19 @@ PostureNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Integer("calibration.min_hold_samples", &c.min_hold_samples);
   r.Bool("calibration.handle_to_palm_from_hold", &c.handle_to_palm_from_hold);
   r.Number("calibration.max_gravity_tilt_rad", &c.max_gravity_tilt_rad);
+  std::string check = "off";
+  r.Choice("calibration.check.mode", {"off", "window"}, &check);
+  c.check.mode = check == "window" ? CheckMode::kWindow : CheckMode::kOff;
+  std::array<double, 7> cq{};
+  for (int i = 0; i < 7; ++i) cq[static_cast<std::size_t>(i)] = c.check.posture[i];
+  if (r.Numbers("calibration.check.posture", &cq))
+    for (int i = 0; i < 7; ++i) c.check.posture[i] = cq[static_cast<std::size_t>(i)];
+  r.Number("calibration.check.start_s", &c.check.start_s);
+  r.Number("calibration.check.end_s", &c.check.end_s);
+  r.Integer("calibration.check.min_samples", &c.check.min_samples);
+  r.Number("calibration.check.max_axis_error_rad", &c.check.max_axis_error_rad);
+  r.Number("calibration.check.min_inclination_rad", &c.check.min_inclination_rad);
+  r.Number("calibration.check.max_spread_rad", &c.check.max_spread_rad);
   r.Number("calibration.upper_arm.heading_rad", &c.fixed_upper.heading);
   r.Number("calibration.upper_arm.roll_rad", &c.fixed_upper.roll);
   r.Number("calibration.forearm.heading_rad", &c.fixed_forearm.heading);

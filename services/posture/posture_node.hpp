@@ -49,6 +49,44 @@
 namespace tonus::posture_service {
 
 enum class CalibrationMode { kHold, kFixed };
+enum class CheckMode { kOff, kWindow };
+
+// The second reference posture of the hold calibration (issue 13; docs/posture.md "Checking the
+// calibration"): at q_init both segments are horizontal, so a band worn the other way round or
+// off the segment axis fits the hold exactly. In window mode the subject, after the hold, holds
+// `posture` (both segments inclined) during [start_s, end_s) after the hold window's start; the
+// hold's fit must predict each segment's axis there (posture::SegmentAxisErrorRad) or the
+// calibration is not applied: rejected beyond max_axis_error_rad (reversed: named as such),
+// flagged as unresolved when the window has too few samples or the arm moved in it.
+struct CheckConfig {
+  CheckMode mode = CheckMode::kOff;  // off: hold only, applied with a warning (the bundled
+                                     // session has no check hold)
+  // rad, q1..q7: q_init with the upper arm lowered 40 deg (q2 = -0.7) and turned about its axis
+  // so the forearm points ~43 deg up (q3 = pi/2 + 1.1): both segments inclined >= 30 deg.
+  arm::JointVector posture = DefaultPosture();
+  double start_s = 8.0;  // s after the hold window's start (synthesiser --check-hold: the check
+  double end_s = 10.0;   // hold is 7.5..10.5 s; 0.5 s margins for the move's end and a late band)
+  int min_samples = 10;  // per armband in the window; fewer: unresolved, not applied
+  double max_axis_error_rad = 0.052;  // rad (3 deg): 10x the synthesiser's 0.3 deg noise
+  double min_inclination_rad = 0.52;  // rad (30 deg): each segment at `posture` (config check)
+  double max_spread_rad = 0.087;      // rad (5 deg): a sample further from the window's mean
+                                      // orientation means the arm moved: unresolved
+  static arm::JointVector DefaultPosture() {
+    arm::JointVector q = arm::InitialConfiguration();
+    q[1] = -0.7;
+    q[2] += 1.1;
+    return q;
+  }
+};
+
+// Result of the last check (window mode): axis errors at the check posture, NaN when not measured.
+struct CheckOutcome {
+  bool done = false;      // a check window was evaluated
+  bool resolved = false;  // both bands measured (enough samples, arm still)
+  bool passed = false;    // resolved and both within max_axis_error_rad
+  bool upper_reversed = false, forearm_reversed = false;  // error > 1.5 x the inclination
+  double upper_axis_error_rad = 0.0, forearm_axis_error_rad = 0.0;
+};
 
 struct PostureNodeConfig {
   arm::ArmParameters arm = arm::ArmParameters::ThesisSubject();  // must match the calibration's
@@ -56,11 +94,12 @@ struct PostureNodeConfig {
   CalibrationMode calibration_mode = CalibrationMode::kHold;
   double hold_s = 2.5;  // s of each armband's samples from its first one (synthesiser: 3 s hold)
   int min_hold_samples = 10;  // per armband in a window (2.5 s at 50 Hz = 125); fewer: retry
-  bool handle_to_palm_from_hold = true;       // robot states in the hold calibrate handle_to_palm
+  bool handle_to_palm_from_hold = true;  // robot states in the hold calibrate handle_to_palm
   // rad (2 deg): a hold whose mean accelerometer reading (gravity, sensor frame) is further than
   // this from the up its mean orientation claims (posture::GravityTiltRad) is rejected: the
   // armband's world frame is tilted. Samples without accelerometer (all 0) leave it unchecked.
   double max_gravity_tilt_rad = 0.035;
+  CheckConfig check;                          // second reference posture (calibration.check.*)
   posture::ArmbandCalibration fixed_upper;    // fixed mode: heading, roll [rad] (rest unused)
   posture::ArmbandCalibration fixed_forearm;  // fixed mode: heading, roll [rad]
   double imu_rate_hz = 50.0;      // Hz, nominal per armband (sizes the hold buffers only)
@@ -74,6 +113,8 @@ struct PostureNodeCounters {
   uint64_t upper_samples = 0, forearm_samples = 0, unknown_armband = 0;
   uint64_t published = 0, published_valid = 0, publish_failures = 0;
   uint64_t calibration_attempts = 0, calibrations_applied = 0;
+  uint64_t checks_rejected = 0;        // check window: a band's axis beyond the bound (not applied)
+  uint64_t checks_unresolved = 0;      // check window: too few samples / arm moving (not applied)
   uint64_t hold_samples_rejected = 0;  // non-unit / NaN quaternions left out of a hold window
   uint64_t forced_pairings = 0;        // upper samples released before the forearm caught up
   uint64_t dropped_flag_bits = 0;      // estimates with bits 9/10 set (not in the message)
@@ -104,6 +145,7 @@ class PostureNode {
   bool calibrated() const { return estimator_.calibrated(); }
   const posture::PostureEstimator& estimator() const { return estimator_; }
   const posture::CalibrationSummary& last_calibration() const { return last_calibration_; }
+  const CheckOutcome& last_check() const { return last_check_; }
   const PostureNodeCounters& counters() const { return counters_; }
 
  private:
@@ -111,7 +153,7 @@ class PostureNode {
     bool started = false;
     bool complete = false;
     int64_t start_ns = 0;
-    std::vector<posture::ArmbandSample> samples;  // reserved at construction
+    std::vector<posture::ArmbandSample> samples;          // reserved at construction
     Eigen::Vector3d accel_sum = Eigen::Vector3d::Zero();  // m/s^2, sensor frame, over samples
     int accel_count = 0;                                  // samples with an accelerometer reading
   };
@@ -135,6 +177,12 @@ class PostureNode {
   void OnRobot(const msg::RobotState& s);
   void FeedHold(HoldWindow* w, const msg::ImuSample& s);
   void TryCalibrate();
+  // Check window: the samples at the check posture, [hold start + start_s, + end_s).
+  void FeedCheck(HoldWindow* w, const HoldWindow& hold, const msg::ImuSample& s);
+  // The check of `fit` (the hold's) at the check posture: "" when passed, else the problem
+  // (values and bounds); fills last_check_.
+  std::string AxisCheck(const posture::CalibrationSummary& fit);
+  void FinishAttempt(posture::CalibrationSummary summary, int64_t valid_from_ns);
   // "" when both holds' accelerometer agrees with their orientation within max_gravity_tilt_rad
   // (or a band has no accelerometer: warned, unchecked); else the problem with the values.
   std::string GravityCheck() const;
@@ -168,6 +216,10 @@ class PostureNode {
   int64_t calibrated_from_ns_ = 0;  // upper stamps before this: published as not calibrated
   msg::ArmPosture uncalibrated_;    // what an uncalibrated estimate looks like (reference posture)
   HoldWindow upper_hold_, forearm_hold_;
+  HoldWindow upper_check_, forearm_check_;  // check mode window only
+  bool fit_pending_ = false;                // hold fitted, waiting for the check windows
+  posture::CalibrationSummary pending_fit_;
+  CheckOutcome last_check_;
   std::vector<posture::RobotPose> robot_hold_;  // reserved at construction
   posture::CalibrationSummary last_calibration_;
   PostureNodeCounters counters_;

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "arm/kinematics.hpp"
@@ -256,6 +257,111 @@ TEST(PostureNode, HoldWithATiltedWorldFrameIsRejectedByGravity) {
   EXPECT_EQ(control.node->counters().calibrations_applied, 1u);
 }
 
+// Issue 13 §1: a band worn the other way round (or 5 deg off the segment axis, about the axis
+// that is vertical at q_init) fits the q_init hold exactly. With calibration.check.mode window the
+// node observes the second reference posture after the hold and refuses such a calibration;
+// a correctly worn band is applied; a check window in which the arm moves is not resolved and
+// not applied. Control: with the check off the reversed band is applied (the old behaviour).
+struct CheckRun {
+  std::unique_ptr<Harness> h;
+  std::vector<Tick> ticks;
+};
+CheckRun RunCheck(CheckMode mode, const Eigen::Quaterniond& upper_extra, bool move_in_check) {
+  PostureNodeConfig config;
+  config.check.mode = mode;
+  config.check.start_s = 3.2;  // s after the hold window's start (0)
+  config.check.end_s = 4.2;
+  CheckRun run;
+  run.h = std::make_unique<Harness>(config);
+  const arm::JointVector q_init = arm::InitialConfiguration();
+  run.ticks = Hold(150, q_init);                               // 0..3 s: hold at q_init
+  const auto check = Hold(70, CheckConfig::DefaultPosture());  // 3..4.4 s: check posture
+  run.ticks.insert(run.ticks.end(), check.begin(), check.end());
+  std::mt19937_64 rng(99);
+  if (move_in_check)
+    for (std::size_t k = 160; k < 220; ++k) run.ticks[k].q = RandomPosture(rng);
+  for (int i = 0; i < 50; ++i) run.ticks.push_back(Tick{RandomPosture(rng)});  // 4.4..5.4 s
+  for (auto& t : run.ticks) t.upper_extra = upper_extra;
+  run.h->Feed(run.ticks, 0, false, true);
+  run.h->Flush();
+  EXPECT_EQ(run.h->got.size(), run.ticks.size());
+  return run;
+}
+
+TEST(PostureNode, CheckPostureRejectsAReversedOrOffAxisBandAndAcceptsAGoodOne) {
+  const Eigen::Quaterniond good = Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond reversed(Eigen::AngleAxisd(180.0 * kDeg, Eigen::Vector3d::UnitZ()));
+  const Eigen::Quaterniond off_axis(Eigen::AngleAxisd(5.0 * kDeg, Eigen::Vector3d::UnitZ()));
+  {
+    SCOPED_TRACE("good band");
+    const CheckRun r = RunCheck(CheckMode::kWindow, good, false);
+    const PostureNode& node = *r.h->node;
+    EXPECT_EQ(node.counters().calibrations_applied, 1u);
+    EXPECT_TRUE(node.last_check().passed);
+    EXPECT_LT(node.last_check().upper_axis_error_rad, 1e-6);
+    EXPECT_LT(node.last_check().forearm_axis_error_rad, 1e-6);
+    // Applied when the check window closes (4.2 s = sample 210): not calibrated before.
+    for (std::size_t k = 0; k < 210; ++k) ASSERT_FALSE(r.h->got[k].valid) << k;
+    for (std::size_t k = 210; k < r.h->got.size(); ++k) {
+      ASSERT_TRUE(r.h->got[k].valid) << k;
+      ExpectReproduces(r.h->got[k], r.h->world.arm, r.ticks[k].q, 1e-6);
+    }
+  }
+  for (const auto& [name, extra, reversal] : {std::tuple{"reversed", reversed, true},
+                                              std::tuple{"5 deg off the axis", off_axis, false}}) {
+    SCOPED_TRACE(name);
+    const CheckRun r = RunCheck(CheckMode::kWindow, extra, false);
+    const PostureNode& node = *r.h->node;
+    EXPECT_EQ(node.counters().calibrations_applied, 0u);
+    EXPECT_EQ(node.counters().checks_rejected, 1u);
+    EXPECT_TRUE(node.last_check().resolved);
+    EXPECT_FALSE(node.last_check().passed);
+    EXPECT_GT(node.last_check().upper_axis_error_rad, 3.0 * kDeg);
+    EXPECT_LT(node.last_check().forearm_axis_error_rad, 1e-6);  // the forearm band is fine
+    EXPECT_EQ(node.last_check().upper_reversed, reversal);
+    EXPECT_FALSE(node.last_calibration().applied);
+    for (const auto& m : r.h->got) {
+      ASSERT_FALSE(m.valid);
+      ASSERT_TRUE(m.flags & msg::kPostureNotCalibrated);
+    }
+  }
+  {
+    SCOPED_TRACE("arm moving in the check window");
+    const CheckRun r = RunCheck(CheckMode::kWindow, good, true);
+    EXPECT_EQ(r.h->node->counters().calibrations_applied, 0u);
+    EXPECT_EQ(r.h->node->counters().checks_unresolved, 1u);
+    EXPECT_FALSE(r.h->node->last_check().resolved);
+    for (const auto& m : r.h->got) ASSERT_FALSE(m.valid);
+  }
+  {
+    SCOPED_TRACE("control: check off, the reversed band is applied and mirrors the elevation");
+    const CheckRun r = RunCheck(CheckMode::kOff, reversed, false);
+    EXPECT_EQ(r.h->node->counters().calibrations_applied, 1u);
+    double worst = 0.0;
+    arm::ArmFrames truth;
+    for (std::size_t k = 150; k < r.h->got.size(); ++k) {
+      ASSERT_TRUE(r.h->got[k].valid) << k;
+      arm::ForwardKinematics(r.h->world.arm, r.ticks[k].q, &truth);
+      worst = std::max(worst, Distance(r.h->got[k].elbow, truth.elbow()));
+    }
+    EXPECT_GT(worst, 0.1);  // m: the elbow's elevation mirrored
+  }
+}
+
+TEST(PostureNode, CheckConfigRefusesAPostureThatCannotShowAReversal) {
+  PostureNodeConfig config;
+  config.check.mode = CheckMode::kWindow;
+  std::string why;
+  EXPECT_TRUE(config.IsValid(&why)) << why;
+  config.check.posture = arm::InitialConfiguration();  // both segments horizontal
+  EXPECT_FALSE(config.IsValid(&why));
+  EXPECT_NE(why.find("calibration.check.posture"), std::string::npos) << why;
+  config.check.posture = CheckConfig::DefaultPosture();
+  config.check.start_s = 1.0;  // inside the 2.5 s hold
+  EXPECT_FALSE(config.IsValid(&why));
+  EXPECT_NE(why.find("calibration.check.start_s"), std::string::npos) << why;
+}
+
 TEST(PostureNode, FixedCalibrationAndMissingInputs) {
   PostureNodeConfig config;
   config.calibration_mode = CalibrationMode::kFixed;
@@ -437,6 +543,14 @@ TEST(PostureServiceConfig, ShippedFileIsTheDefaults) {
   EXPECT_EQ(c.handle_to_palm_from_hold, d.handle_to_palm_from_hold);
   EXPECT_EQ(c.fixed_upper.heading, d.fixed_upper.heading);
   EXPECT_EQ(c.fixed_forearm.roll, d.fixed_forearm.roll);
+  EXPECT_EQ(c.check.mode, d.check.mode);
+  EXPECT_EQ(c.check.posture, d.check.posture);
+  EXPECT_EQ(c.check.start_s, d.check.start_s);
+  EXPECT_EQ(c.check.end_s, d.check.end_s);
+  EXPECT_EQ(c.check.min_samples, d.check.min_samples);
+  EXPECT_EQ(c.check.max_axis_error_rad, d.check.max_axis_error_rad);
+  EXPECT_EQ(c.check.min_inclination_rad, d.check.min_inclination_rad);
+  EXPECT_EQ(c.check.max_spread_rad, d.check.max_spread_rad);
   EXPECT_EQ(c.imu_rate_hz, d.imu_rate_hz);
   EXPECT_EQ(c.robot_rate_hz, d.robot_rate_hz);
   // Quaternions are (x, y, z, w) in the YAML, as in every message.

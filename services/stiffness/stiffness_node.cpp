@@ -79,6 +79,47 @@ StiffnessNode::StiffnessNode(const StiffnessNodeConfig& config, dds::Transport& 
   }
 }
 
+std::string StiffnessNode::ArmMismatch(const arm::ArmParameters& arm) const {
+  if (!posture_arm_known_) return "";
+  const struct {
+    const char* name;
+    double calibration, posture;
+  } lengths[] = {{"upper_arm_length", arm.upper_arm_length, posture_upper_arm_m_},
+                 {"forearm_length", arm.forearm_length, posture_forearm_m_}};
+  for (const auto& l : lengths)
+    if (!(std::abs(l.calibration - l.posture) <= 1e-6)) {
+      std::ostringstream s;
+      s.precision(10);
+      s << "arm." << l.name << " = " << l.calibration
+        << " m differs from the posture service's arm (" << l.posture
+        << " m, from its postures' elbow and wrist; tolerance 1e-6 m)";
+      return s.str();
+    }
+  return "";
+}
+
+void StiffnessNode::LearnPostureArm(const msg::ArmPosture& posture) {
+  if (posture_arm_known_ || !posture.valid) return;
+  const Eigen::Vector3d elbow(posture.elbow[0], posture.elbow[1], posture.elbow[2]);
+  const Eigen::Vector3d wrist(posture.wrist[0], posture.wrist[1], posture.wrist[2]);
+  const double lu = elbow.norm(), lf = (wrist - elbow).norm();
+  if (!(lu >= 0.15 && lu <= 0.50 && lf >= 0.12 && lf <= 0.40)) return;
+  posture_arm_known_ = true;
+  posture_upper_arm_m_ = lu;
+  posture_forearm_m_ = lf;
+  if (estimator_ != nullptr) {
+    const std::string mismatch = ArmMismatch(applied_arm_);
+    if (!mismatch.empty()) {
+      // Applied before any posture told the arm: its numbers are another person's.
+      applied_arm_mismatch_ = true;
+      spdlog::error(
+          "calibration in use: {}: every stiffness is published invalid until a "
+          "calibration of this arm arrives",
+          mismatch);
+    }
+  }
+}
+
 void StiffnessNode::ApplyCalibration(const calibration::CalibrationFile& cal,
                                      const std::string& origin) {
   stiffness::ProposedModel model = cal.model;
@@ -89,8 +130,20 @@ void StiffnessNode::ApplyCalibration(const calibration::CalibrationFile& cal,
     spdlog::error("calibration from {} rejected: {}", origin, why);
     return;
   }
+  // Re-checked against the posture service's arm whenever one arrives (issue 13: the posture
+  // service's --calibration check sees only the file at its start).
+  const std::string mismatch = ArmMismatch(model.arm);
+  if (!mismatch.empty()) {
+    ++counters_.rejected_calibrations;
+    spdlog::error(
+        "calibration '{}' from {} rejected: {}; {}", cal.label, origin, mismatch,
+        estimator_ != nullptr ? "the previous calibration is kept" : "still no calibration");
+    return;
+  }
   try {
     estimator_ = std::make_unique<stiffness::StiffnessEstimator>(model, config_.method, previous_);
+    applied_arm_ = model.arm;
+    applied_arm_mismatch_ = false;
     ++counters_.calibrations;
     spdlog::info("calibration '{}' from {} applied (method {})", cal.label, origin,
                  stiffness::MethodName(config_.method));
@@ -132,6 +185,7 @@ std::size_t StiffnessNode::ProcessPending() {
 
 void StiffnessNode::OnPosture(const msg::ArmPosture& posture) {
   ++counters_.postures;
+  LearnPostureArm(posture);
   if (!any_posture_ || posture.stamp_ns > newest_posture_stamp_)
     newest_posture_stamp_ = posture.stamp_ns;
   any_posture_ = true;
@@ -178,6 +232,10 @@ void StiffnessNode::Emit(const msg::ArmPosture& posture) {
   const msg::Coactivation* c = coactivations_.LatestAtOrBefore(posture.stamp_ns);
   bool inputs_ok = posture.valid && c != nullptr && c->valid &&
                    posture.stamp_ns - c->stamp_ns <= ToNs(config_.max_coactivation_age_s);
+  if (applied_arm_mismatch_) {
+    ++counters_.arm_mismatch_postures;
+    inputs_ok = false;
+  }
   stiffness::StiffnessInput input;
   for (int j = 0; j < 7; ++j) input.q[j] = posture.q[static_cast<std::size_t>(j)];
   input.p = c != nullptr ? c->p : 0.0;

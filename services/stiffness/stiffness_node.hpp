@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "arm/arm_parameters.hpp"
 #include "calibration/calibration_file.hpp"
 #include "dds/transport.hpp"
 #include "messages/messages.hpp"
@@ -49,8 +50,9 @@ struct StiffnessNodeCounters {
   uint64_t published_invalid = 0;       // ... of which valid = false
   uint64_t dropped_no_calibration = 0;  // postures released before any calibration
   uint64_t calibrations = 0;            // calibrations applied
-  uint64_t rejected_calibrations = 0;
-  uint64_t timed_out_pairs = 0;  // postures released by max_hold_s, not by completeness
+  uint64_t rejected_calibrations = 0;   // invalid, or another arm than the postures' (kept old)
+  uint64_t arm_mismatch_postures = 0;   // postures published invalid: calibration arm != theirs
+  uint64_t timed_out_pairs = 0;         // postures released by max_hold_s, not by completeness
   uint64_t publish_failures = 0;
 };
 
@@ -78,6 +80,13 @@ class StiffnessNode {
 
  private:
   void ApplyCalibration(const calibration::CalibrationFile& cal, const std::string& origin);
+  // The posture service's arm as its postures carry it (|elbow| = l_u, |wrist - elbow| = l_f:
+  // the positions are its forward kinematics with its arm, shoulder at the origin). Learnt from
+  // the first valid posture whose lengths are human (0.15-0.50 m, 0.12-0.40 m: the posture
+  // service's own bounds); a posture without positions (zeros) tells nothing.
+  void LearnPostureArm(const msg::ArmPosture& posture);
+  // "" when the calibration's segment lengths are the postures' (1e-6 m) or those are unknown.
+  std::string ArmMismatch(const arm::ArmParameters& arm) const;
   void OnPosture(const msg::ArmPosture& posture);
   // Publishes held postures whose pairing is final (flush_all: every held one).
   void Release(bool flush_all);
@@ -99,6 +108,10 @@ class StiffnessNode {
   bool lossless_ = false;  // backpressure endpoints (--lossless): never time a pairing out
   bool any_posture_ = false;
   uint32_t calibration_version_ = 0;
+  bool posture_arm_known_ = false;
+  double posture_upper_arm_m_ = 0.0, posture_forearm_m_ = 0.0;  // m, from the postures
+  arm::ArmParameters applied_arm_;                              // the arm of the calibration in use
+  bool applied_arm_mismatch_ = false;  // it differs from the postures' (stiffness invalid)
   StiffnessNodeCounters counters_;
   std::size_t published_this_call_ = 0;
   int64_t last_warn_ns_ = 0;

@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "arm/kinematics.hpp"
 #include "dds/in_memory_transport.hpp"
 #include "services/calibration/calibration_message.hpp"
 
@@ -344,6 +345,94 @@ TEST(StiffnessNode, WaitsForTheCalibrationTopicThenUsesIt) {
     EXPECT_EQ(out[i].k[0], e.k(0, 0));
     EXPECT_EQ(out[i].k[4], e.k(1, 1));
     EXPECT_EQ(out[i].k[1], e.k(0, 1));
+  }
+}
+
+// The posture service's postures carry its arm: elbow and wrist by its forward kinematics.
+void WithPositions(const arm::ArmParameters& arm, std::vector<msg::ArmPosture>* postures) {
+  for (auto& p : *postures) {
+    arm::JointVector q;
+    for (int j = 0; j < 7; ++j) q[j] = p.q[static_cast<std::size_t>(j)];
+    arm::ArmFrames f;
+    arm::ForwardKinematics(arm, q, &f);
+    for (int i = 0; i < 3; ++i) {
+      p.elbow[static_cast<std::size_t>(i)] = f.elbow()[i];
+      p.wrist[static_cast<std::size_t>(i)] = f.wrist()[i];
+    }
+  }
+}
+
+// Issue 13 §2: a calibration re-published later on the topic used to be applied whatever its
+// arm; it is now checked against the arm the postures are computed with (their elbow and wrist)
+// and refused, the previous calibration kept. A calibration of the same arm is still applied.
+TEST(StiffnessNode, RepublishedCalibrationOfAnotherArmIsRefusedAndTheOldOneKept) {
+  Harness h(StiffnessNodeConfig{}, std::nullopt);
+  std::mt19937_64 rng(5);
+  Stream s = MakeStream(30, rng);
+  const calibration::CalibrationFile file = calibration::LoadCalibration(kCalibration);
+  WithPositions(file.model.arm, &s.postures);
+  for (const auto& c : s.coactivations) h.coact_pub->Publish(c);
+  h.cal_pub->Publish(calibration::ToMessage(file, 1, 1));
+  for (int i = 0; i < 10; ++i) h.posture_pub->Publish(s.postures[static_cast<std::size_t>(i)]);
+  h.node->ProcessPending();
+  ASSERT_EQ(h.node->counters().calibrations, 1u);
+
+  calibration::CalibrationFile other = file;
+  other.model.arm.upper_arm_length += 0.05;  // m: another person's upper arm
+  std::string why;
+  ASSERT_TRUE(other.model.IsValid(&why)) << why;
+  h.cal_pub->Publish(calibration::ToMessage(other, 2, 2));
+  for (int i = 10; i < 20; ++i) h.posture_pub->Publish(s.postures[static_cast<std::size_t>(i)]);
+  h.node->ProcessPending();
+  EXPECT_EQ(h.node->counters().calibrations, 1u);
+  EXPECT_EQ(h.node->counters().rejected_calibrations, 1u);
+  // The old calibration is in use: the numbers are the first file's.
+  stiffness::StiffnessEstimator reference(file.model, stiffness::Method::kProposed);
+  auto out = h.Outputs();
+  ASSERT_EQ(out.size(), 20u);
+  for (std::size_t i = 10; i < out.size(); ++i) {
+    stiffness::StiffnessInput in;
+    for (int j = 0; j < 7; ++j) in.q[j] = s.postures[i].q[static_cast<std::size_t>(j)];
+    in.p = out[i].p;
+    const auto& e = reference.Estimate(in);
+    EXPECT_EQ(out[i].k[0], e.k(0, 0)) << i;
+    EXPECT_EQ(out[i].k[4], e.k(1, 1)) << i;
+  }
+  // A calibration of the same arm (another label) is applied.
+  calibration::CalibrationFile same = file;
+  same.label = "recalibrated";
+  h.cal_pub->Publish(calibration::ToMessage(same, 3, 3));
+  for (int i = 20; i < 30; ++i) h.posture_pub->Publish(s.postures[static_cast<std::size_t>(i)]);
+  h.node->ProcessPending();
+  EXPECT_EQ(h.node->counters().calibrations, 2u);
+  EXPECT_EQ(h.node->counters().rejected_calibrations, 1u);
+}
+
+// A calibration applied before any posture (the file) whose arm then differs from the postures'
+// gives invalid stiffness, not another person's numbers marked valid.
+TEST(StiffnessNode, CalibrationInUseOfAnotherArmMakesTheStiffnessInvalid) {
+  const calibration::CalibrationFile file = calibration::LoadCalibration(kCalibration);
+  calibration::CalibrationFile other = file;
+  other.model.arm.forearm_length -= 0.03;  // m
+  for (const bool mismatch : {false, true}) {
+    SCOPED_TRACE(mismatch ? "other arm" : "same arm (control)");
+    Harness h(StiffnessNodeConfig{}, mismatch ? other : file);
+    std::mt19937_64 rng(6);
+    Stream s = MakeStream(10, rng);
+    WithPositions(file.model.arm, &s.postures);
+    for (const auto& c : s.coactivations) h.coact_pub->Publish(c);
+    for (const auto& p : s.postures) h.posture_pub->Publish(p);
+    h.node->ProcessPending();
+    h.node->Flush();
+    const auto out = h.Outputs();
+    ASSERT_EQ(out.size(), 10u);
+    std::size_t valid = 0;
+    for (const auto& m : out) valid += m.valid ? 1 : 0;
+    EXPECT_EQ(h.node->counters().arm_mismatch_postures, mismatch ? 10u : 0u);
+    if (mismatch)
+      EXPECT_EQ(valid, 0u);
+    else
+      EXPECT_GT(valid, 5u);
   }
 }
 

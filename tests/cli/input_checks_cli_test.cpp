@@ -205,6 +205,15 @@ TEST(CliInputChecks, SentinelValuesGivenExplicitlyAreRefused) {
   ExpectRefused(Bin("tonus-bench") + " estimator --postures 0", {"--postures", "0", "1"});
 }
 
+// `tonus-bench pipeline --domain`: -1 used to mean "not set" (TONUS_DOMAIN_ID or a leased id)
+// and 300 was passed to Fast DDS; refused now at parse time like the services' --domain.
+TEST(CliInputChecks, BenchPipelineDomainIsRangeChecked) {
+  ASSERT_EQ(RunCommand(Bin("tonus-bench") + " pipeline --help").exit_code, 0);
+  ExpectRefused(Bin("tonus-bench") + " pipeline --domain -1", {"--domain", "-1", "0..232"});
+  ExpectRefused(Bin("tonus-bench") + " pipeline --domain 300", {"--domain", "300", "0..232"});
+  ExpectRefused(Bin("tonus-bench") + " pipeline --domain 7x", {"--domain", "7x", "0..232"});
+}
+
 // Issue 13 §4: the tool's usage errors exit with the code its help states (2), bad input with 1.
 TEST(CliInputChecks, UsageErrorsExitWithTheCodeTheHelpStates) {
   const Outcome help = RunCommand(Bin("tonus") + " --help");

@@ -11,11 +11,11 @@
 // Last line: latency_p50_us=.. latency_p99_us=.. dds_hop_p50_us=.. sent=.. received=..
 //            realtime_factor=..
 
-#include <cstdlib>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <thread>
 
@@ -40,21 +40,25 @@ struct Args {
   int ping_samples = 2000;
 };
 
-const char* const kServices[] = {"calibration", "posture", "coactivation", "stiffness", "damping",
-                                 "retuner"};
+const char* const kServices[] = {"calibration", "posture", "coactivation",
+                                 "stiffness",   "damping", "retuner"};
 
 class Pipeline {
  public:
   Pipeline(const Args& args, bool lossless, const std::string& dir) {
     const std::string config_dir = core::Shipped().config_dir;
     for (const char* name : kServices) {
-      std::vector<std::string> argv = {ShippedBin(std::string("tonus-") + name), "--domain",
-                                       std::to_string(args.domain), "--participant-profile",
-                                       args.participant_profile, "--log-level", "warn"};
+      std::vector<std::string> argv = {ShippedBin(std::string("tonus-") + name),
+                                       "--domain",
+                                       std::to_string(args.domain),
+                                       "--participant-profile",
+                                       args.participant_profile,
+                                       "--log-level",
+                                       "warn"};
       // calibration.yaml is the calibration itself; the service's settings have another name.
-      const std::string config = config_dir + "/" +
-                                 (std::string(name) == "calibration" ? "calibration_service" : name) +
-                                 ".yaml";
+      const std::string config =
+          config_dir + "/" + (std::string(name) == "calibration" ? "calibration_service" : name) +
+          ".yaml";
       if (std::ifstream(config).good()) argv.insert(argv.end(), {"--config", config});
       if (std::string(name) == "calibration")
         argv.insert(argv.end(), {"--calibration", config_dir + "/calibration.yaml"});
@@ -80,12 +84,18 @@ class Pipeline {
 
 std::vector<std::string> ReplayArgs(const Args& args) {
   return {ShippedBin("tonus-replay"),
-          "--domain", std::to_string(args.domain),
-          "--participant-profile", args.participant_profile,
-          "--myo-upper", args.recording + "/upper_arm",
-          "--myo-forearm", args.recording + "/forearm",
-          "--robot", args.recording + "/robot_state.csv",
-          "--log-level", "warn"};
+          "--domain",
+          std::to_string(args.domain),
+          "--participant-profile",
+          args.participant_profile,
+          "--myo-upper",
+          args.recording + "/upper_arm",
+          "--myo-forearm",
+          args.recording + "/forearm",
+          "--robot",
+          args.recording + "/robot_state.csv",
+          "--log-level",
+          "warn"};
 }
 
 dds::DdsConfig Config(const Args& args) {
@@ -132,8 +142,8 @@ int Run(const Args& args) {
     }
     if (replay.Stop() != 0) throw std::runtime_error("replay failed:\n" + replay.Log());
   }
-  std::cout << "latency: " << latency_us.size() << " commands, p50 "
-            << Percentile(latency_us, 0.5) << " us, p99 " << Percentile(latency_us, 0.99)
+  std::cout << "latency: " << latency_us.size() << " commands, p50 " << Percentile(latency_us, 0.5)
+            << " us, p99 " << Percentile(latency_us, 0.99)
             << " us (sensor stamp -> controller/admittance at an independent subscriber)\n";
   // 2. bare DDS hop, same transport and QoS profile as the estimates
   dds::PingOptions ping;
@@ -155,8 +165,8 @@ int Run(const Args& args) {
     auto coactivation = transport.CreateSubscriber<msg::Coactivation>(lossless);
     auto args_max = ReplayArgs(args);
     const std::string summary = dir + "/replay_max.yaml";
-    args_max.insert(args_max.end(), {"--max-speed", "--lossless", "--wait-subscribers", "1",
-                                     "--summary", summary});
+    args_max.insert(args_max.end(),
+                    {"--max-speed", "--lossless", "--wait-subscribers", "1", "--summary", summary});
     const double t0 = NowNs();
     launch::ChildProcess replay(args_max, dir + "/replay_max.log");
     double idle_since = 0;
@@ -194,8 +204,22 @@ const bool kRegistered = RegisterBench(
     "pipeline", "sensor-to-admittance latency vs a bare DDS hop; lossless counts at max speed",
     [](CLI::App* app) {
       auto args = std::make_shared<Args>();
+      // The services' rule (services/common): Fast DDS' default port mapping has 233 domains;
+      // an explicit -1 would otherwise silently mean "not set" (issue 13 §2).
       app->add_option("--domain", args->domain,
-                      "private DDS domain id (default: TONUS_DOMAIN_ID, else a free leased id)");
+                      "private DDS domain id 0..232 (default: TONUS_DOMAIN_ID, else a free "
+                      "leased id)")
+          ->check(CLI::Validator(
+              [](std::string& text) -> std::string {
+                try {
+                  std::size_t used = 0;
+                  const long id = std::stol(text, &used);
+                  if (used == text.size() && id >= 0 && id <= 232) return "";
+                } catch (const std::exception&) {
+                }
+                return text + " must be an integer in 0..232";
+              },
+              "0..232"));
       app->add_option("--recording", args->recording, "Myo CSV session directory")
           ->capture_default_str();
       app->add_option("--participant-profile", args->participant_profile,

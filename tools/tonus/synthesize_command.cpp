@@ -30,6 +30,7 @@ struct SynthesizeArgs {
   std::string output;
   std::string levels = "rest,mid,high";
   std::vector<double> p5, p7;
+  double upper_turn_deg = 0.0, forearm_turn_deg = 0.0;
 };
 
 // The shipped Myo recordings: deploy/data/myo-readings of the source tree for a build-tree
@@ -77,6 +78,9 @@ void MoveInto(const fs::path& from, const fs::path& to) {
 int RunSynthesize(SynthesizeArgs& args) {
   recording::SynthesisOptions& o = args.options;
   o.levels = ParseLevels(args.levels);
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  o.upper.mount_turn_rad = args.upper_turn_deg * kDeg;
+  o.forearm.mount_turn_rad = args.forearm_turn_deg * kDeg;
   if (!args.p5.empty()) o.p5 = Eigen::Vector2d(args.p5[0], args.p5[1]);
   if (!args.p7.empty()) o.p7 = Eigen::Vector2d(args.p7[0], args.p7[1]);
   const fs::path output = fs::path(args.output).lexically_normal();
@@ -131,6 +135,17 @@ CommandRunner Setup(CLI::App* app) {
       ->capture_default_str();
   app->add_option("--mvc", o.mvc_s, "s at q_init, maximal co-contraction")->capture_default_str();
   app->add_option("--settle", o.settle_s, "s at q_init, rest, after the MVC")
+      ->capture_default_str();
+  app->add_option("--check-hold", o.check_hold_s,
+                  "s at the check posture after the settle phase (tonus-posture's "
+                  "calibration.check; 0 = no check phase)")
+      ->capture_default_str();
+  app->add_option("--upper-mount-turn", args->upper_turn_deg,
+                  "deg, upper armband turned about the elbow flexion axis (180 = worn the other "
+                  "way round, a few deg = off the segment axis)")
+      ->capture_default_str();
+  app->add_option("--forearm-mount-turn", args->forearm_turn_deg,
+                  "deg, forearm armband turned likewise about its DH z axis")
       ->capture_default_str();
   app->add_option("--move", o.move_s, "s per minimum-jerk move")->capture_default_str();
   app->add_option("--hold", o.hold_s, "s per hold at P5 / P7")->capture_default_str();
