@@ -11,3 +11,5 @@ tonus_test(NAME coactivation_node_test SOURCES coactivation_node_test.cpp
   DEPS tonus_coactivation_node tonus_dds)
 tonus_test(NAME coactivation_session_test SOURCES session_levels_test.cpp
   DEPS tonus_coactivation_node tonus_dds tonus_recording tonus_config tonus_core)
+tonus_test(NAME coactivation_synth_levels_test SOURCES synth_levels_test.cpp
+  DEPS tonus_coactivation_node tonus_dds tonus_recording tonus_config tonus_core)
