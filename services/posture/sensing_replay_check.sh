@@ -1,14 +1,19 @@
 #!/bin/sh
 # Measurement (docs/services-sensing.md): synthesise the bundled-style session, replay it through
-# tonus-posture and tonus-coactivation on DDS domain $TONUS_DOMAIN_ID (default 53), record their output with sensing_probe
+# tonus-posture and tonus-coactivation on DDS domain $TONUS_DOMAIN_ID (unset: the script runs
+# itself under build/tests/dds_with_domain, which leases a free one), record their output with sensing_probe
 # and compare with the truth. Usage: sensing_replay_check.sh BUILD_DIR OUT_DIR [speed args]
 #   speed args: "--max-speed" (default, runs the services with --lossless) or "--speed 4".
 set -eu
 build=$1; out=$2; speed=${3:---max-speed}
+# No fixed domain (issue 13 §3: 53 clashed with the tests' leased domains).
+if [ -z "${TONUS_DOMAIN_ID:-}" ]; then
+  exec "$build/tests/dds_with_domain" 1 "$0" "$@"
+fi
 root=$(cd "$(dirname "$0")/../.." && pwd)
 profiles=$root/deploy/qos/tonus_profiles.xml
 lossless=""; [ "$speed" = "--max-speed" ] && lossless="--lossless"
-domain=${TONUS_DOMAIN_ID:-53}  # e.g. run under build/tests/dds_with_domain 1 for a free one
+domain=$TONUS_DOMAIN_ID
 mkdir -p "$out"
 [ -f "$out/session/truth.csv" ] || "$build/bin/tonus" synthesize --output "$out/session" \
   --myo-readings "$root/deploy/data/myo-readings" >/dev/null
