@@ -139,12 +139,22 @@ bool RetunerConfig::IsValid(std::string* why) const {
              unmeasured_stiffness_floor > k_h_max) {
     msg << "retuner.unmeasured_stiffness_floor = " << unmeasured_stiffness_floor
         << " must be in [0, k_h_max = " << k_h_max << "]";
+  } else if (!std::isfinite(unmeasured_stiffness_min) || unmeasured_stiffness_min < 0.0 ||
+             unmeasured_stiffness_min > unmeasured_stiffness_floor) {
+    msg << "retuner.unmeasured_stiffness_min = " << unmeasured_stiffness_min
+        << " must be in [0, unmeasured_stiffness_floor = " << unmeasured_stiffness_floor << "]";
   } else if (!(asymmetry_max >= 0.0 && asymmetry_max <= 1.0)) {
     msg << "retuner.asymmetry_max = " << asymmetry_max << " must be in [0, 1]";
   } else if (!(std::isfinite(k_h_rate_max) && k_h_rate_max >= 0.0)) {
     msg << "retuner.k_h_rate_max = " << k_h_rate_max << " must be finite and >= 0 N/m per s";
   } else if (!(std::isfinite(estimate_lag_s) && estimate_lag_s >= 0.0 && estimate_lag_s <= 2.0)) {
     msg << "retuner.estimate_lag_s = " << estimate_lag_s << " must be in [0, 2] s";
+  } else if (!(std::isfinite(k_h_release_rate) && k_h_release_rate >= 0.0)) {
+    msg << "retuner.k_h_release_rate = " << k_h_release_rate
+        << " must be finite and >= 0 N/m per s";
+  } else if (!(std::isfinite(design_margin_headroom) && design_margin_headroom >= 0.0 &&
+               design_margin_headroom <= 1.0)) {
+    msg << "retuner.design_margin_headroom = " << design_margin_headroom << " must be in [0, 1]";
   } else {
     std::string sub;
     if (!stability.IsValid(&sub)) return fail(sub);
@@ -310,6 +320,20 @@ ParamSet LawTarget(const RetunerConfig& c, const ArmImpedance& arm, const ArmAxe
   return top;
 }
 
+Eigen::Matrix3d EnvelopeStep(const Eigen::Matrix3d& env, const Eigen::Matrix3d& next,
+                             double max_drop, double k_max) {
+  const Eigen::Matrix3d s_env = Sym(env), s_next = Sym(next);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(s_next - s_env);
+  const Eigen::Vector3d step = eig.eigenvalues().cwiseMax(-std::max(0.0, max_drop));
+  Eigen::Matrix3d s_out =
+      s_env + eig.eigenvectors() * step.asDiagonal() * eig.eigenvectors().transpose();
+  // Cap at the plausible bound (the checked arms are capped there too).
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> cap(Sym(s_out));
+  const Eigen::Vector3d ev = cap.eigenvalues().cwiseMin(k_max);
+  s_out = cap.eigenvectors() * ev.asDiagonal() * cap.eigenvectors().transpose();
+  return Sym(s_out) + 0.5 * (next - next.transpose());
+}
+
 ParamSet ConservativeSet(const RetunerConfig& c) {
   ParamSet s;
   s.m = c.m_conservative * Eigen::Matrix3d::Identity();
@@ -391,6 +415,8 @@ Retuner::Retuner(const RetunerConfig& config) : config_(config) {
   std::string why;
   if (!config_.IsValid(&why)) throw std::runtime_error("invalid retuner config: " + why);
   conservative_ = ConservativeSet(config_);
+  design_config_ = config_;
+  design_config_.stability.delay_margin_factor *= 1.0 + config_.design_margin_headroom;
   target_ = conservative_;
   k_d_ = config_.k_d * Eigen::Matrix3d::Identity();
   // Before any estimate the checks use the envelope's stiffest, heaviest, most damped arm.
@@ -441,19 +467,38 @@ ArmImpedance ReachableArm(const RetunerConfig& c, const ArmImpedance& arm) {
 void Retuner::AcceptEstimate(const ArmImpedance& est) {
   ref_full_ = CheckedArm(est);
   checked_valid_ = false;
+  // Along z (not measured by the planar calibration) the estimate's ~0 is raised to the least
+  // vertical stiffness assumed of a real arm.
+  if (ref_full_.k(2, 2) < config_.unmeasured_stiffness_min)
+    ref_full_.k(2, 2) = config_.unmeasured_stiffness_min;
   ref_floored_ = ref_full_;
   const double k_zz = ref_full_.k(2, 2);
   if (k_zz < config_.unmeasured_stiffness_floor) {
     ref_floored_.k(2, 2) += config_.unmeasured_stiffness_floor - k_zz;
   }
   ref_reach_ = ReachableArm(config_, ref_floored_);
-  // The law designs for the floored arm grown over the lag (more damping where the data cannot
-  // see and for what the arm can do before the estimate shows it).
-  ref_arm_ = DecomposeArm(ref_reach_);
+  // The law designs for the upper envelope of the floored arms grown over the lag (more damping
+  // where the data cannot see, for what the arm can do before the estimate shows it, and for the
+  // stiffest recent estimate until the envelope has relaxed at k_h_release_rate).
+  const double dt_s = static_cast<double>(est.stamp_ns - design_stamp_ns_) * kNsToS;
+  if (!has_design_ || !(config_.k_h_release_rate > 0.0) || !(dt_s >= 0.0)) {
+    design_ = ref_reach_;
+  } else {
+    const ArmImpedance previous = design_;
+    design_ = ref_reach_;
+    design_.k =
+        EnvelopeStep(previous.k, ref_reach_.k, config_.k_h_release_rate * dt_s, config_.k_h_max);
+  }
+  design_stamp_ns_ = est.stamp_ns;
+  has_design_ = true;
+  ref_arm_ = DecomposeArm(design_);
   has_ref_ = true;
   ref_source_stamp_ns_ = est.source_stamp_ns;
   double beta = 0.0;
-  target_ = LawTarget(config_, ref_reach_, ref_arm_, &target_feasible_, &beta);
+  // With the headroom first; where that is infeasible within the bounds, the check's margin.
+  target_ = LawTarget(design_config_, design_, ref_arm_, &target_feasible_, &beta);
+  if (!target_feasible_ && config_.design_margin_headroom > 0.0)
+    target_ = LawTarget(config_, design_, ref_arm_, &target_feasible_, &beta);
 }
 
 AdmittanceCommand Retuner::Step(int64_t now_ns, const std::optional<ArmImpedance>& estimate,

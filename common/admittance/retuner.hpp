@@ -61,6 +61,13 @@ struct RetunerConfig {
   // floor along z. 0 disables. 2000 N/m: the middle of the 1000-3000 N/m vertical endpoint
   // stiffness range issue 12 asks the closed loop to cover (see docs/admittance.md §2).
   double unmeasured_stiffness_floor = 2000.0;  // N/m
+  // The other end of that range: along z the estimate's own value (~0 N/m, an unmeasured zero)
+  // is not information either, and a loop with zero vertical stiffness and the estimate's small
+  // cross-couplings to z has spurious near-zero-frequency crossings (T* ~ 0 for a growth time of
+  // hours) that made the main job fall back at 30 Hz (issue 12). The checks and the law use
+  // K_zz >= this. An assumption (docs/admittance.md §6): a relaxed arm holding itself against
+  // gravity is not vertically free. 0 keeps the estimate's value.
+  double unmeasured_stiffness_min = 300.0;  // N/m
 
   // --- the estimate's lag (issue 12 "The lag in the guarantee") ---
   // The estimate p (hence K_H) lags the EMG by ~0.19 s (co-activation filter + posture), so the
@@ -70,6 +77,19 @@ struct RetunerConfig {
   // 0 for either disables. Numbers: docs/admittance.md §6.
   double k_h_rate_max = 2500.0;  // N/m per s, bound on how fast the arm's stiffness can grow
   double estimate_lag_s = 0.19;  // s, lag of the estimate behind the muscles (EMG)
+
+  // --- no chatter (issue 12): what the law designs for, versus what the check requires ---
+  // The design arm is an upper envelope of the checked (floored, lag-grown) arms: it follows a
+  // stiffer estimate at once (toward safety) and relaxes at most at k_h_release_rate (away from
+  // safety), in the Loewner order of sym(K_H). Estimate noise then no longer moves the target
+  // every 20 ms, and a set designed for the envelope passes for every estimate below it.
+  // 0: no envelope (the design arm is the latest checked arm). Numbers: docs/admittance.md §3.
+  double k_h_release_rate = 2500.0;  // N/m per s
+  // The law designs for T* >= (1 + design_margin_headroom) * delay_margin_factor * T, the check
+  // requires delay_margin_factor * T: a target on the check's boundary fails for the next
+  // estimate that is a little stiffer than the envelope. Where the headroom is infeasible within
+  // the bounds the law designs for the check's margin alone.
+  double design_margin_headroom = 0.15;  // 1
 
   bool IsValid(std::string* why) const;
 };
@@ -114,6 +134,12 @@ ParamSet LawTarget(const RetunerConfig& config, const ArmImpedance& checked_arm,
 // The arm with each eigenvalue of sym(K) raised by k_h_rate_max * estimate_lag_s, capped at
 // k_h_max, antisymmetric part kept: the stiffest arm reachable before the estimate shows it.
 ArmImpedance ReachableArm(const RetunerConfig& config, const ArmImpedance& arm);
+
+// One step of the design envelope: the least change of sym(env) (antisymmetric part: next's)
+// with sym(result) >= sym(next) and sym(result) >= sym(env) - max_drop I (Loewner order), then
+// eigenvalues capped at k_max. max_drop = k_h_release_rate * dt (N/m).
+Eigen::Matrix3d EnvelopeStep(const Eigen::Matrix3d& env, const Eigen::Matrix3d& next,
+                             double max_drop, double k_max);
 
 // The conservative set: D_max I, m_conservative I.
 ParamSet ConservativeSet(const RetunerConfig& config);
@@ -180,6 +206,10 @@ class Retuner {
   ArmImpedance ref_full_;     // latest accepted estimate, full; envelope corner before any
   ArmImpedance ref_floored_;  // the same, stiffened to unmeasured_stiffness_floor along z
   ArmImpedance ref_reach_;    // the floored arm grown by the stiffening reachable in the lag
+  ArmImpedance design_;       // what the law designs for: upper envelope of ref_reach_ (above)
+  int64_t design_stamp_ns_ = 0;
+  bool has_design_ = false;
+  RetunerConfig design_config_;  // config_ with the design margin (headroom) in its stability
   // What the last checked step chose; unchecked steps repeat it.
   enum class Choice : uint8_t { kTarget, kConservative, kHold, kSafety };
   Choice last_choice_ = Choice::kTarget;

@@ -42,10 +42,16 @@ retuner:
   asymmetry_max:          0.5      # 1, ||K - K'||_F / (2 ||K||_F) above this is invalid
   unmeasured_stiffness_floor: 2000.0  # N/m, least vertical (z) stiffness designed/checked for:
                                       # the planar calibration cannot see z (0 disables)
+  unmeasured_stiffness_min: 300.0     # N/m, least vertical (z) stiffness checked for instead of the
+                                      # estimate's unmeasured ~0 (an assumption; 0 keeps it)
   # --- the estimate's lag (docs/admittance.md §6): every set also passes for K_H grown by
   #     k_h_rate_max * estimate_lag_s = 475 N/m per eigenvalue (capped at k_h_max) ---
   k_h_rate_max:           2500.0   # N/m per s, bound on how fast the arm can stiffen (0 disables)
   estimate_lag_s:         0.19     # s, lag of the stiffness estimate behind the EMG
+  # --- no chatter (docs/admittance.md §3): the law designs for an upper envelope of the checked
+  #     arms (relaxing at k_h_release_rate) with headroom on the margin the check requires ---
+  k_h_release_rate:       2500.0   # N/m per s, fastest relaxation of the design arm (0: no envelope)
+  design_margin_headroom: 0.15     # 1, the law designs for T* >= (1 + 0.15) x 1.5 T
   stability:
     loop_delay_s: 0.03          # s, total actuation + measurement delay of the robot loop (per robot!)
     delay_margin_factor: 1.5    # 1, required delay margin T* >= 1.5 T (50 % delay uncertainty)

@@ -20,3 +20,13 @@ set_target_properties(retuner_dds_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMA
 add_dependencies(retuner_dds_test tonus-retuner retuner_test_impedance_pub)
 add_test(NAME retuner_dds_fallback_and_resume COMMAND retuner_dds_test)
 set_tests_properties(retuner_dds_fallback_and_resume PROPERTIES TIMEOUT 30 LABELS multiprocess)
+
+# The bundled session through the estimation chain in one process (no DDS), then the retuner:
+# chatter figures (issue 12).
+add_library(tonus_session_stream STATIC session_stream.cpp)
+target_include_directories(tonus_session_stream PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/common)
+target_compile_options(tonus_session_stream PRIVATE ${TONUS_WARNINGS})
+target_link_libraries(tonus_session_stream PUBLIC tonus_posture_node tonus_coactivation_node
+  tonus_stiffness_node tonus_damping_node tonus_recording tonus_config tonus_dds)
+tonus_test(NAME retuner_session_test SOURCES retuner_session_test.cpp
+  DEPS tonus_session_stream tonus_admittance)
