@@ -140,7 +140,8 @@ bool RetunerConfig::IsValid(std::string* why) const {
     msg << "retuner.unmeasured_stiffness_floor = " << unmeasured_stiffness_floor
         << " must be in [0, k_h_max = " << k_h_max << "]";
   } else if (!std::isfinite(unmeasured_stiffness_min) || unmeasured_stiffness_min < 0.0 ||
-             unmeasured_stiffness_min > unmeasured_stiffness_floor) {
+             (unmeasured_stiffness_floor > 0.0 &&
+              unmeasured_stiffness_min > unmeasured_stiffness_floor)) {
     msg << "retuner.unmeasured_stiffness_min = " << unmeasured_stiffness_min
         << " must be in [0, unmeasured_stiffness_floor = " << unmeasured_stiffness_floor << "]";
   } else if (!(asymmetry_max >= 0.0 && asymmetry_max <= 1.0)) {
@@ -469,7 +470,8 @@ void Retuner::AcceptEstimate(const ArmImpedance& est) {
   checked_valid_ = false;
   // Along z (not measured by the planar calibration) the estimate's ~0 is raised to the least
   // vertical stiffness assumed of a real arm.
-  if (ref_full_.k(2, 2) < config_.unmeasured_stiffness_min)
+  if (config_.unmeasured_stiffness_floor > 0.0 &&
+      ref_full_.k(2, 2) < config_.unmeasured_stiffness_min)
     ref_full_.k(2, 2) = config_.unmeasured_stiffness_min;
   ref_floored_ = ref_full_;
   const double k_zz = ref_full_.k(2, 2);

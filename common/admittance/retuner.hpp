@@ -66,7 +66,8 @@ struct RetunerConfig {
   // cross-couplings to z has spurious near-zero-frequency crossings (T* ~ 0 for a growth time of
   // hours) that made the main job fall back at 30 Hz (issue 12). The checks and the law use
   // K_zz >= this. An assumption (docs/admittance.md §6): a relaxed arm holding itself against
-  // gravity is not vertically free. 0 keeps the estimate's value.
+  // gravity is not vertically free. 0 keeps the estimate's value; with the floor at 0 (z
+  // measured) it is not applied either.
   double unmeasured_stiffness_min = 300.0;  // N/m
 
   // --- the estimate's lag (issue 12 "The lag in the guarantee") ---
