@@ -57,7 +57,14 @@ column_mean() {  # file column: mean of the named CSV column over the rows (vali
     c && (!v || $v == 1) { s += $c; n++ } END { if (n) printf "%.1f", s / n; else printf "n/a" }' "$1"
 }
 floor=$(sed -n 's|^ *unmeasured_stiffness_floor: *\([0-9.]*\).*|\1|p' "$root/deploy/config/retuner.yaml")
-echo "== vertical (z): mean estimated K_zz $(column_mean "$out/monitor/stiffness.csv" kzz) N/m (not measured: the calibration is planar), mean published D_zz $(column_mean "$out/monitor/admittance.csv" ddzz) N s/m, designed for the configured floor K_zz >= ${floor:-?} N/m (retuner.yaml unmeasured_stiffness_floor), not for a measured value"
+kzz_min=$(sed -n 's|^ *unmeasured_stiffness_min: *\([0-9.]*\).*|\1|p' "$root/deploy/config/retuner.yaml")
+echo "== vertical (z): mean estimated K_zz $(column_mean "$out/monitor/stiffness.csv" kzz) N/m (confidence: none, the calibration is planar), mean published D_zz $(column_mean "$out/monitor/admittance.csv" ddzz) N s/m, designed for the configured floor K_zz >= ${floor:-?} N/m and checked for K_zz in [${kzz_min:-?}, ${floor:-?}] N/m (retuner.yaml unmeasured_stiffness_min/floor; assumptions, not measured values)"
+# Chatter (issue 12): how many published commands were fallback (mode 1) and how often the mode
+# changed (startup counts as fallback: the first commands are fallback until estimates arrive).
+awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "mode") c = i; next }
+  c { n++; if ($c == 1) f++; if (n > 1 && $c != last) s++; last = $c }
+  END { if (n) printf "== admittance commands: %d, fallback %d (%.1f %%), mode changes %d\n", n, f, 100 * f / n, s }' \
+  "$out/monitor/admittance.csv"
 "${pipeline[@]}" status "${common[@]}" || true
 "${pipeline[@]}" stop "${common[@]}"
 echo "== what a DDS subscriber received"

@@ -87,6 +87,9 @@ SessionFigures RunRetuner(const admittance::RetunerConfig& config) {
     }
     if (!adaptive_seen) continue;
     ++f.published;
+    f.sum_d_xx += c.d_d(0, 0);
+    f.sum_d_yy += c.d_d(1, 1);
+    f.sum_d_zz += c.d_d(2, 2);
     if (c.mode == Mode::kFallback) {
       ++f.fallback;
       ++f.reasons[admittance::ToString(c.reason)];
@@ -108,9 +111,10 @@ void Print(const char* label, const SessionFigures& f) {
   std::printf(
       "%s: published %d (from the first adaptive, %.1f s), fallback %d (%.1f %%; %d of "
       "them invalid/stale estimates), switches adaptive<->fallback %d (%.2f /s), "
-      "adaptive not ok %d\n",
+      "adaptive not ok %d; mean D_xx %.1f, D_yy %.1f, D_zz %.1f N s/m\n",
       label, f.published, f.seconds, f.fallback, 100.0 * f.FallbackFraction(), f.fallback_invalid,
-      f.switches, f.SwitchesPerSecond(), f.adaptive_not_ok);
+      f.switches, f.SwitchesPerSecond(), f.adaptive_not_ok, f.sum_d_xx / f.published,
+      f.sum_d_yy / f.published, f.sum_d_zz / f.published);
   for (const auto& [reason, n] : f.reasons)
     std::printf("  fallback reason %s: %d\n", reason.c_str(), n);
 }
