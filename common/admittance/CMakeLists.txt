@@ -4,3 +4,4 @@ tonus_test(NAME admittance_retuner_test SOURCES retuner_test.cpp DEPS tonus_admi
 tonus_test(NAME admittance_loop_stability_test SOURCES loop_stability_test.cpp DEPS tonus_admittance)
 tonus_test(NAME admittance_retuner_coupling_test SOURCES retuner_coupling_test.cpp DEPS tonus_admittance)
 tonus_test(NAME admittance_retuner_lag_test SOURCES retuner_lag_test.cpp DEPS tonus_admittance)
+tonus_test(NAME admittance_retuner_envelope_test SOURCES retuner_envelope_test.cpp DEPS tonus_admittance)

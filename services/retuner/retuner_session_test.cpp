@@ -50,7 +50,8 @@ struct SessionFigures {
   int adaptive_not_ok = 0;   // adaptive but stability_ok false (must be 0)
   int switches = 0;          // adaptive <-> fallback changes between published commands
   double seconds = 0.0;      // s, from the first adaptive command to the end
-  std::map<std::string, int> reasons;  // published fallback commands per reason
+  double sum_d_xx = 0.0, sum_d_yy = 0.0, sum_d_zz = 0.0;  // N s/m, over the published commands
+  std::map<std::string, int> reasons;                     // published fallback commands per reason
   int CountOf(const std::string& r) const {
     const auto it = reasons.find(r);
     return it == reasons.end() ? 0 : it->second;
