@@ -65,7 +65,7 @@ TEST(RetunerEnvelopeTest, UnmeasuredVerticalZeroIsCheckedAtTheLowerBound) {
   RetunerConfig c;
   Retuner r(c);
   AdmittanceCommand cmd;
-  for (int i = 0; i < 1500; ++i) {
+  for (int i = 0; i <= 1500; ++i) {  // ends on a checked step
     std::optional<ArmImpedance> e;
     if (i % 20 == 0) {
       e = est;
