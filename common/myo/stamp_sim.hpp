@@ -54,10 +54,11 @@ inline Result Run(const Scenario& sc) {
   int64_t last_arrival = 0;
   for (uint64_t j = 0; j < notifications; ++j) {
     const uint64_t last = j * n + n - 1;
-    const double t_last_s = last * period * 1e-9;
+    const double t_last_s = static_cast<double>(last) * period * 1e-9;
     bool lost = false;
     for (const auto& l : sc.lost) lost = lost || (t_last_s >= l.first && t_last_s < l.second);
-    const int64_t ready = t0 + static_cast<int64_t>(std::llround(last * period));
+    const int64_t ready =
+        t0 + static_cast<int64_t>(std::llround(static_cast<double>(last) * period));
     if (lost) {
       r.lost_samples += n;
       was_lost = true;
@@ -74,7 +75,8 @@ inline Result Run(const Scenario& sc) {
     for (int i = 0; i < n; ++i) {
       SampleOut s;
       s.true_index = j * n + static_cast<uint64_t>(i);
-      s.true_ns = t0 + static_cast<int64_t>(std::llround(s.true_index * period));
+      s.true_ns =
+          t0 + static_cast<int64_t>(std::llround(static_cast<double>(s.true_index) * period));
       s.arrival_ns = arrival;
       s.stamp_ns = stamps[i];
       s.index = first + static_cast<uint64_t>(i);
@@ -101,7 +103,7 @@ inline ErrorStats Errors(const Result& r, std::size_t skip) {
     ++n;
   }
   if (n == 0) return e;
-  e.mean /= n;
+  e.mean /= static_cast<double>(n);
   double sp = 0, sa = 0, msp = 0, msa = 0;
   std::size_t m = 0;
   for (std::size_t i = skip; i < r.samples.size(); ++i) {
@@ -113,10 +115,10 @@ inline ErrorStats Errors(const Result& r, std::size_t skip) {
       ++m;
     }
   }
-  e.rms_dev = std::sqrt(e.rms_dev / n);
+  e.rms_dev = std::sqrt(e.rms_dev / static_cast<double>(n));
   if (m == 0) return e;
-  msp /= m;
-  msa /= m;
+  msp /= static_cast<double>(m);
+  msa /= static_cast<double>(m);
   for (std::size_t i = skip + 1; i < r.samples.size(); ++i) {
     if (r.samples[i].true_index != r.samples[i - 1].true_index + 1) continue;
     const double ds = static_cast<double>(r.samples[i].stamp_ns - r.samples[i - 1].stamp_ns);
@@ -124,8 +126,8 @@ inline ErrorStats Errors(const Result& r, std::size_t skip) {
     sp += (ds - msp) * (ds - msp);
     sa += (da - msa) * (da - msa);
   }
-  e.spacing_rms_dev = std::sqrt(sp / m);
-  e.arrival_spacing_rms_dev = std::sqrt(sa / m);
+  e.spacing_rms_dev = std::sqrt(sp / static_cast<double>(m));
+  e.arrival_spacing_rms_dev = std::sqrt(sa / static_cast<double>(m));
   return e;
 }
 

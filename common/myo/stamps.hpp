@@ -59,6 +59,14 @@ class StampReconstructor {
   // The next notification starts a new segment (after a reconnect): samples lost are
   // estimated from the time since the last one.
   void Discontinuity() { discontinuity_ = true; }
+  // `samples` are known lost just before the next notification (e.g. the Myo's EMG
+  // characteristic rotation skipped one): the index jumps by them, the fit is kept.
+  void Skip(uint64_t samples) {
+    if (samples == 0) return;
+    next_index_ += samples;
+    ++stats_.gaps;
+    stats_.missing += samples;
+  }
   const StampStats& stats() const { return stats_; }
   double period_ns() const { return period_ns_; }
 

@@ -1,0 +1,240 @@
+// End to end through Fast DDS (leased domains): tonus-myo-emulator --bled112 streams a
+// synthesized session, tonus-myo --backend bled112 connects through the pseudo-terminal, and
+// an in-process subscriber checks every sample the emulator sent (its --sent-log) against what
+// arrived: same values (EMG exact, IMU as the Myo's int16 quantisation of the CSV text,
+// computed here independently), stamps within one sample period of the emulated sensor time,
+// seq and stamps strictly increasing (no duplicate, no reordering), and lost stretches (link
+// drop, stall, malformed packet) visible as seq jumps of the right size.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "dds/domain_lease.hpp"
+#include "dds/fastdds_transport.hpp"
+#include "replay/test_support.hpp"
+
+namespace tonus {
+namespace {
+
+using namespace std::chrono_literals;
+using replay::testing::Child;
+using replay::testing::CsvRows;
+using replay::testing::FindFile;
+using replay::testing::TempDir;
+
+const std::string kBin = TONUS_BIN_DIR;
+
+dds::DdsConfig TestConfig(int domain) {
+  dds::DdsConfig c;
+  c.domain_id = domain;
+  c.profiles_xml = TONUS_PROFILES_XML;
+  c.participant_profile = dds::kParticipantShm;
+  c.participant_name = "tonus_acquisition_test";
+  return c;
+}
+
+struct Sent {
+  std::string kind;
+  int band = 0;
+  std::size_t row = 0;
+  uint64_t loop = 0;
+  int64_t sensor_ns = 0;
+};
+std::vector<Sent> ReadSentLog(const std::string& path) {
+  std::vector<Sent> out;
+  for (const auto& r : CsvRows(path))
+    out.push_back({r.at(0), std::stoi(r.at(1)), std::stoul(r.at(2)), std::stoull(r.at(3)),
+                   std::stoll(r.at(4))});
+  return out;
+}
+
+double Q(double v, double scale) { return std::round(v * scale) / scale; }
+
+class AcquisitionDds : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::make_unique<TempDir>(
+        std::string("myo_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    session_ = *dir_ / "session";
+    replay::testing::SynthesizeSmall(session_, 5);
+    for (int b = 0; b < 2; ++b) {
+      const std::string d = session_ + (b == 0 ? "/upper_arm" : "/forearm");
+      emg_[b] = CsvRows(FindFile(d, "emg"));
+      q_[b] = CsvRows(FindFile(d, "orientation"));
+      a_[b] = CsvRows(FindFile(d, "accelerometer"));
+      g_[b] = CsvRows(FindFile(d, "gyro"));
+    }
+  }
+
+  // Runs emulator + tonus-myo, collects until the emulator exited and everything it sent
+  // arrived (or 5 s after its exit), then stops tonus-myo with SIGINT.
+  void RunSession(const std::vector<std::string>& emulator_extra,
+                  const std::vector<std::string>& myo_extra) {
+    const int domain = dds::TestDomain(0);
+    dds::FastDdsTransport transport(TestConfig(domain));
+    dds::EndpointOptions o;
+    o.profile = dds::kProfileReplayLossless;
+    o.overflow = dds::Overflow::kBackpressure;
+    o.queue_capacity = 1024;
+    auto emg_sub = transport.CreateSubscriber<msg::EmgSample>(o);
+    auto imu_sub = transport.CreateSubscriber<msg::ImuSample>(o);
+    const std::string link = *dir_ / "dongle";
+    std::vector<std::string> em = {kBin + "/tonus-myo-emulator",
+                                   "--bled112",
+                                   "--link",
+                                   link,
+                                   "--myo-upper",
+                                   session_ + "/upper_arm",
+                                   "--sent-log",
+                                   *dir_ / "sent.csv",
+                                   "--wait-timeout",
+                                   "30"};
+    em.insert(em.end(), emulator_extra.begin(), emulator_extra.end());
+    Child emulator(em, *dir_ / "emu.out", *dir_ / "emu.err");
+    std::vector<std::string> my = {
+        kBin + "/tonus-myo",    "--backend",  "bled112",     "--port", link, "--domain",
+        std::to_string(domain), "--lossless", "--log-level", "warn"};
+    my.insert(my.end(), myo_extra.begin(), myo_extra.end());
+    Child myo(my, *dir_ / "myo.out", *dir_ / "myo.err");
+    ASSERT_TRUE(emulator.started() && myo.started());
+    const auto drain = [&] {
+      emg_sub->Drain([&](const msg::EmgSample& m) { emg.push_back(m); });
+      imu_sub->Drain([&](const msg::ImuSample& m) { imu.push_back(m); });
+    };
+    const auto end = std::chrono::steady_clock::now() + 60s;
+    std::chrono::steady_clock::time_point exited{};
+    while (std::chrono::steady_clock::now() < end) {
+      transport.activity().WaitFor(20ms);
+      drain();
+      if (!emulator.Poll()) continue;
+      if (exited == std::chrono::steady_clock::time_point{}) {
+        exited = std::chrono::steady_clock::now();
+        sent = ReadSentLog(*dir_ / "sent.csv");
+      }
+      if (emg.size() + imu.size() >= sent.size() || std::chrono::steady_clock::now() - exited > 5s)
+        break;
+    }
+    myo.Signal(SIGINT);
+    myo_code = myo.Wait(20s);
+    drain();
+    emulator_code = emulator.exit_code();
+    emulator_err = emulator.err();
+    myo_out = myo.out();
+    myo_err = myo.err();
+  }
+
+  // Checks one armband's stream against the sent log; returns the seq jumps (lost samples as
+  // tonus-myo counted them) and *true_lost = samples lost between the first and last sent.
+  template <class Msg>
+  void Check(const std::string& kind, int band, const std::vector<Msg>& got, int64_t period_ns,
+             std::size_t rows, uint64_t* seq_jumps, uint64_t* true_lost) {
+    std::vector<Sent> want;
+    for (const auto& s : sent)
+      if (s.kind == kind && s.band == band) want.push_back(s);
+    std::vector<Msg> mine;
+    for (const auto& m : got)
+      if (m.armband == band) mine.push_back(m);
+    ASSERT_FALSE(want.empty()) << kind << " band " << band;
+    ASSERT_EQ(mine.size(), want.size())
+        << kind << " band " << band << ": every sent sample arrives";
+    *seq_jumps = 0;
+    *true_lost = 0;
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      const Msg& m = mine[i];
+      const Sent& s = want[i];
+      ASSERT_EQ(m.stamp_ns, m.source_stamp_ns);
+      EXPECT_LT(std::abs(static_cast<double>(m.stamp_ns - s.sensor_ns)),
+                static_cast<double>(period_ns))
+          << kind << " band " << band << " sample " << i << ": stamp off by "
+          << static_cast<double>(m.stamp_ns - s.sensor_ns) * 1e-6 << " ms";
+      ExpectValues(m, band, s.row);
+      if (i == 0) continue;
+      ASSERT_GT(m.seq, mine[i - 1].seq) << kind << " band " << band << " sample " << i;
+      ASSERT_GT(m.stamp_ns, mine[i - 1].stamp_ns) << kind << " band " << band << " sample " << i;
+      *seq_jumps += m.seq - mine[i - 1].seq - 1;
+      const uint64_t ti = s.loop * rows + s.row, tp = want[i - 1].loop * rows + want[i - 1].row;
+      *true_lost += ti - tp - 1;
+    }
+  }
+  void ExpectValues(const msg::EmgSample& m, int band, std::size_t row) {
+    for (int c = 0; c < 8; ++c)
+      ASSERT_EQ(m.emg[c], std::stoi(emg_[band].at(row).at(c + 1))) << "row " << row;
+  }
+  void ExpectValues(const msg::ImuSample& m, int band, std::size_t row) {
+    for (int k = 0; k < 4; ++k)
+      ASSERT_NEAR(m.orientation[k], Q(std::stod(q_[band].at(row).at(k + 1)), 16384), 1e-12);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_NEAR(m.accel[k], Q(std::stod(a_[band].at(row).at(k + 1)), 2048) * 9.80665, 1e-9);
+      ASSERT_NEAR(m.gyro[k], Q(std::stod(g_[band].at(row).at(k + 1)), 16) * M_PI / 180, 1e-9);
+    }
+  }
+
+  std::unique_ptr<TempDir> dir_;
+  std::string session_;
+  std::vector<std::vector<std::string>> emg_[2], q_[2], a_[2], g_[2];
+  std::vector<msg::EmgSample> emg;
+  std::vector<msg::ImuSample> imu;
+  std::vector<Sent> sent;
+  int myo_code = -1, emulator_code = -1;
+  std::string emulator_err, myo_out, myo_err;
+};
+
+TEST_F(AcquisitionDds, OneArmbandTwoLoopsAndItsCsv) {
+  RunSession({"--loops", "2"}, {"--forearm", "none", "--csv", *dir_ / "csv"});
+  ASSERT_EQ(emulator_code, 0) << emulator_err;
+  ASSERT_EQ(myo_code, 0) << myo_err;
+  uint64_t jumps = 0, lost = 0;
+  Check("emg", 0, emg, 5'000'000, emg_[0].size(), &jumps, &lost);
+  EXPECT_EQ(lost, 0u);
+  EXPECT_EQ(jumps, 0u);
+  Check("imu", 0, imu, 20'000'000, q_[0].size(), &jumps, &lost);
+  EXPECT_EQ(jumps, lost);
+  // --csv holds exactly what was published (stamps rounded to whole us by the CSV format).
+  const auto rows = CsvRows(FindFile(*dir_ / "csv/upper_arm", "emg"));
+  ASSERT_EQ(rows.size(), emg.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    ASSERT_EQ(std::stoll(rows[i][0]), (emg[i].stamp_ns + 500) / 1000) << i;
+    for (int c = 0; c < 8; ++c) ASSERT_EQ(std::stoi(rows[i][c + 1]), emg[i].emg[c]);
+  }
+  EXPECT_EQ(CsvRows(FindFile(*dir_ / "csv/upper_arm", "orientation")).size(), imu.size());
+}
+
+TEST_F(AcquisitionDds, TwoArmbandsThroughDropStallMalformedAndGarbage) {
+  RunSession({"--myo-forearm", session_ + "/forearm", "--faults",
+              "malformed@0.6:upper,garbage@0.9,drop@1.2+0.6:forearm,stall@2.0+0.3:upper"},
+             {});
+  ASSERT_EQ(emulator_code, 0) << emulator_err;
+  ASSERT_EQ(myo_code, 0) << myo_err;
+  uint64_t jumps = 0, lost = 0;
+  // Upper arm: the malformed notification (2 samples) and the 0.3 s stall (60 samples).
+  Check("emg", 0, emg, 5'000'000, emg_[0].size(), &jumps, &lost);
+  EXPECT_GE(lost, 62u);
+  EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 4.0);
+  Check("imu", 0, imu, 20'000'000, q_[0].size(), &jumps, &lost);
+  EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 1.0);
+  // Forearm: the link drop (0.6 s + reconnection).
+  Check("emg", 1, emg, 5'000'000, emg_[1].size(), &jumps, &lost);
+  EXPECT_GE(lost, 120u);
+  EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 4.0);
+  Check("imu", 1, imu, 20'000'000, q_[1].size(), &jumps, &lost);
+  EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 1.0);
+  // tonus-myo's own summary line (stdout) counts the malformed packet and the reconnect.
+  EXPECT_NE(myo_out.find("upper_arm emg"), std::string::npos) << myo_out;
+}
+
+TEST_F(AcquisitionDds, BadInputsExitOneNamingTheValue) {
+  Child bad_addr(
+      {kBin + "/tonus-myo", "--port", *dir_ / "nothing", "--upper", "C0:FF:EE", "--duration", "1"},
+      *dir_ / "a.out", *dir_ / "a.err");
+  EXPECT_EQ(bad_addr.Wait(20s), 1);
+  EXPECT_NE(bad_addr.err().find("C0:FF:EE"), std::string::npos) << bad_addr.err();
+  Child bad_fault({kBin + "/tonus-myo-emulator", "--bled112", "--link", *dir_ / "l", "--myo-upper",
+                   session_ + "/upper_arm", "--faults", "explode@1"},
+                  *dir_ / "b.out", *dir_ / "b.err");
+  EXPECT_EQ(bad_fault.Wait(20s), 1);
+  EXPECT_NE(bad_fault.err().find("explode"), std::string::npos) << bad_fault.err();
+}
+
+}  // namespace
+}  // namespace tonus

@@ -1,0 +1,215 @@
+#include "services/acquisition/myo_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "recording/myo_csv.hpp"
+
+namespace tonus::acquisition {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+const char* kBandNames[2] = {"upper_arm", "forearm"};
+const char* LinkName(LinkState s) {
+  return s == LinkState::kStreaming    ? "streaming"
+         : s == LinkState::kConnecting ? "connecting"
+                                       : "down";
+}
+}  // namespace
+
+MyoNodeConfig::MyoNodeConfig() {
+  emg_stamps.nominal_rate_hz = 200.0;
+  emg_stamps.window = 2000;  // notifications: 20 s at 100 notifications/s
+  imu_stamps.nominal_rate_hz = 50.0;
+  imu_stamps.window = 1000;  // 20 s
+  imu_stamps.min_fit_points = 50;
+}
+
+bool MyoNodeConfig::IsValid(std::string* why) const {
+  std::string w;
+  if (!bled112.IsValid(&w)) {
+    *why = w;
+    return false;
+  }
+  if (!emg_stamps.IsValid(&w)) {
+    *why = "stamps.emg." + w;
+    return false;
+  }
+  if (!imu_stamps.IsValid(&w)) {
+    *why = "stamps.imu." + w;
+    return false;
+  }
+  std::ostringstream s;
+  if (!(status_period_s > 0))
+    s << "status_period_s = " << status_period_s << " must be > 0";
+  else if (!(duration_s >= 0))
+    s << "duration_s = " << duration_s << " must be >= 0";
+  *why = s.str();
+  return why->empty();
+}
+
+MyoNode::MyoNode(const MyoNodeConfig& config, dds::Transport& transport,
+                 const dds::EndpointOptions& emg_options, const dds::EndpointOptions& imu_options)
+    : config_(config) {
+  emg_pub_ = transport.CreatePublisher<msg::EmgSample>(emg_options);
+  imu_pub_ = transport.CreatePublisher<msg::ImuSample>(imu_options);
+  for (std::size_t b = 0; b < config.bled112.addresses.size(); ++b) {
+    emg_stamps_.emplace_back(config.emg_stamps);
+    imu_stamps_.emplace_back(config.imu_stamps);
+  }
+  clock_offset_ns_ = service::SystemNowNs() - service::SteadyNowNs();
+  const int64_t offset = clock_offset_ns_;
+  client_ = std::make_unique<Bled112Client>(config.bled112, this,
+                                            [offset] { return service::SteadyNowNs() + offset; });
+}
+
+void MyoNode::OnEmg(int band, int characteristic, int64_t arrival_ns,
+                    const myo::EmgNotification& n) {
+  const auto b = static_cast<std::size_t>(band);
+  auto& rec = emg_stamps_[b];
+  // The Myo sends its EMG notifications on characteristics 0, 1, 2, 3, 0, ... in turn: a skip
+  // is a lost (or malformed) notification of 2 samples.
+  if (next_characteristic_[b] >= 0 && characteristic != next_characteristic_[b])
+    rec.Skip(2 * static_cast<uint64_t>((characteristic - next_characteristic_[b] + 4) % 4));
+  next_characteristic_[b] = (characteristic + 1) % 4;
+  int64_t stamps[2];
+  uint64_t missing = 0;
+  const uint64_t first = rec.Add(arrival_ns, 2, stamps, &missing);
+  for (int i = 0; i < 2; ++i) {
+    msg::EmgSample m;
+    m.stamp_ns = stamps[i];
+    m.source_stamp_ns = stamps[i];
+    m.armband = static_cast<uint8_t>(band);
+    m.seq = static_cast<uint32_t>(first + static_cast<uint64_t>(i));  // wraps, as the IDL says
+    m.emg = n.samples[static_cast<std::size_t>(i)];
+    emg_pub_->Publish(m);
+    if (!config_.csv_dir.empty()) emg_rows_[b].push_back({m.stamp_ns, m.emg});
+  }
+  auto& c = counters_[b];
+  c.emg += 2;
+  c.emg_missing = rec.stats().missing;
+}
+
+void MyoNode::OnImu(int band, int64_t arrival_ns, const myo::ImuNotification& n) {
+  const auto b = static_cast<std::size_t>(band);
+  auto& rec = imu_stamps_[b];
+  int64_t stamp = 0;
+  uint64_t missing = 0;
+  const uint64_t index = rec.Add(arrival_ns, 1, &stamp, &missing);
+  msg::ImuSample m;
+  m.stamp_ns = stamp;
+  m.source_stamp_ns = stamp;
+  m.armband = static_cast<uint8_t>(band);
+  m.seq = static_cast<uint32_t>(index);
+  m.orientation = n.orientation;
+  for (int k = 0; k < 3; ++k) {
+    m.accel[k] = n.accel[k] * recording::kStandardGravity;  // g -> m/s^2
+    m.gyro[k] = n.gyro[k] * kPi / 180.0;                    // deg/s -> rad/s
+  }
+  imu_pub_->Publish(m);
+  if (!config_.csv_dir.empty()) {
+    recording::ImuRecord r;
+    r.stamp_ns = stamp;
+    r.orientation =
+        Eigen::Quaterniond(m.orientation[3], m.orientation[0], m.orientation[1], m.orientation[2]);
+    r.accel = Eigen::Vector3d(m.accel[0], m.accel[1], m.accel[2]);
+    r.gyro = Eigen::Vector3d(m.gyro[0], m.gyro[1], m.gyro[2]);
+    r.has_accel = r.has_gyro = true;
+    imu_rows_[b].push_back(r);
+  }
+  auto& c = counters_[b];
+  ++c.imu;
+  c.imu_missing = rec.stats().missing;
+}
+
+void MyoNode::OnBattery(int band, uint8_t percent) {
+  counters_[static_cast<std::size_t>(band)].battery = percent;
+  if (percent < 10) spdlog::warn("myo: armband {} battery at {} %", band, percent);
+}
+
+void MyoNode::OnLink(int band, LinkState state) {
+  const auto b = static_cast<std::size_t>(band);
+  counters_[b].link = state;
+  if (state == LinkState::kStreaming) {
+    next_characteristic_[b] = -1;
+    if (streamed_[b]) {  // a reconnect: the samples in between are lost
+      emg_stamps_[b].Discontinuity();
+      imu_stamps_[b].Discontinuity();
+    }
+    streamed_[b] = true;
+  }
+}
+
+void MyoNode::OnMalformed(int band) { ++counters_[static_cast<std::size_t>(band)].malformed; }
+
+void MyoNode::LogStatus() {
+  for (std::size_t b = 0; b < emg_stamps_.size(); ++b) {
+    auto& c = counters_[b];
+    const auto& e = emg_stamps_[b].stats();
+    const auto& i = imu_stamps_[b].stats();
+    c.gaps = e.gaps + i.gaps;
+    c.emg_rate_hz = e.rate_hz;
+    c.imu_rate_hz = i.rate_hz;
+    c.emg_jitter_ms = e.jitter_ns * 1e-6;
+    c.reconnects = client_->reconnects(static_cast<int>(b));
+    spdlog::info(
+        "myo: {} {} battery {} % emg {} ({:.2f} Hz, jitter {:.2f} ms) imu {} ({:.2f} Hz) gaps {} "
+        "missing {}+{} malformed {} reconnects {}",
+        kBandNames[b], LinkName(c.link), c.battery, c.emg, c.emg_rate_hz, c.emg_jitter_ms, c.imu,
+        c.imu_rate_hz, c.gaps, c.emg_missing, c.imu_missing, c.malformed, c.reconnects);
+  }
+}
+
+void MyoNode::WriteCsv() const {
+  if (config_.csv_dir.empty()) return;
+  for (std::size_t b = 0; b < emg_stamps_.size(); ++b) {
+    const std::string dir = config_.csv_dir + "/" + kBandNames[b];
+    std::filesystem::create_directories(dir);
+    int64_t first = 0;
+    if (!emg_rows_[b].empty()) first = emg_rows_[b].front().stamp_ns;
+    if (!imu_rows_[b].empty() && (first == 0 || imu_rows_[b].front().stamp_ns < first))
+      first = imu_rows_[b].front().stamp_ns;
+    const std::string tag = std::to_string(first / 1'000'000'000);
+    recording::WriteMyoCsvSet(recording::MyoCsvSetPaths(dir, "", tag), emg_rows_[b], imu_rows_[b]);
+    spdlog::info("myo: wrote {} EMG and {} IMU rows to {}", emg_rows_[b].size(),
+                 imu_rows_[b].size(), dir);
+  }
+}
+
+int MyoNode::Run(service::ShutdownFlag shutdown) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto next_status = start + std::chrono::duration<double>(config_.status_period_s);
+  while (!shutdown.requested()) {
+    if (config_.duration_s > 0 &&
+        Clock::now() - start >= std::chrono::duration<double>(config_.duration_s))
+      break;
+    client_->Step(20'000'000);
+    if (Clock::now() >= next_status) {
+      LogStatus();
+      next_status += std::chrono::duration_cast<Clock::duration>(
+          std::chrono::duration<double>(config_.status_period_s));
+    }
+  }
+  client_->Close();
+  LogStatus();
+  WriteCsv();
+  for (std::size_t b = 0; b < emg_stamps_.size(); ++b) {
+    const auto& c = counters_[b];
+    std::printf(
+        "myo: %s emg %llu missing %llu imu %llu missing %llu gaps %llu malformed %llu "
+        "reconnects %llu\n",
+        kBandNames[b], static_cast<unsigned long long>(c.emg),
+        static_cast<unsigned long long>(c.emg_missing), static_cast<unsigned long long>(c.imu),
+        static_cast<unsigned long long>(c.imu_missing), static_cast<unsigned long long>(c.gaps),
+        static_cast<unsigned long long>(c.malformed),
+        static_cast<unsigned long long>(c.reconnects));
+  }
+  std::fflush(stdout);
+  return 0;
+}
+
+}  // namespace tonus::acquisition

@@ -1,0 +1,79 @@
+#pragma once
+// tonus-myo's node: the backend's notifications -> per-sample stamps (myo/stamps.hpp) ->
+// rt/tonus/myo/emg and rt/tonus/myo/imu, exactly as tonus-replay publishes them (armband 0
+// upper arm / 1 forearm, seq = per-armband sample index, which jumps over lost samples,
+// stamp_ns = source_stamp_ns = reconstructed sensor time, IMU in SI units), and optionally the
+// same samples as Myo Data Capture CSV sets (--csv DIR: DIR/upper_arm/, DIR/forearm/).
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dds/transport.hpp"
+#include "myo/stamps.hpp"
+#include "recording/records.hpp"
+#include "services/acquisition/bled112_client.hpp"
+#include "services/common/service.hpp"
+
+namespace tonus::acquisition {
+
+struct MyoNodeConfig {
+  Bled112Config bled112;
+  myo::StampConfig emg_stamps;   // nominal 200 Hz
+  myo::StampConfig imu_stamps;   // nominal 50 Hz
+  double status_period_s = 1.0;  // s between status log lines
+  double duration_s = 0.0;       // s to run, 0 = until SIGINT/SIGTERM
+  std::string csv_dir;           // "" = no CSV
+  MyoNodeConfig();
+  bool IsValid(std::string* why) const;
+};
+
+// Per-armband counters (what the status line and the end-of-run summary print).
+struct ArmbandCounters {
+  LinkState link = LinkState::kDisconnected;
+  int battery = -1;                           // percent, -1 unknown
+  uint64_t emg = 0, imu = 0;                  // samples published
+  uint64_t emg_missing = 0, imu_missing = 0;  // samples known lost (seq jumps)
+  uint64_t gaps = 0;                          // EMG + IMU gaps
+  uint64_t malformed = 0;                     // payloads that did not decode
+  uint64_t reconnects = 0;
+  double emg_rate_hz = 0, imu_rate_hz = 0;
+  double emg_jitter_ms = 0;
+};
+
+class MyoNode : public MyoSink {
+ public:
+  MyoNode(const MyoNodeConfig& config, dds::Transport& transport,
+          const dds::EndpointOptions& emg_options, const dds::EndpointOptions& imu_options);
+  // Runs until shutdown or the configured duration; returns the exit code (0).
+  int Run(service::ShutdownFlag shutdown);
+  const ArmbandCounters& counters(int band) const {
+    return counters_[static_cast<std::size_t>(band)];
+  }
+
+  void OnEmg(int band, int characteristic, int64_t arrival_ns,
+             const myo::EmgNotification& n) override;
+  void OnImu(int band, int64_t arrival_ns, const myo::ImuNotification& n) override;
+  void OnBattery(int band, uint8_t percent) override;
+  void OnLink(int band, LinkState state) override;
+  void OnMalformed(int band) override;
+
+ private:
+  void LogStatus();
+  void WriteCsv() const;
+
+  MyoNodeConfig config_;
+  std::unique_ptr<dds::Publisher<msg::EmgSample>> emg_pub_;
+  std::unique_ptr<dds::Publisher<msg::ImuSample>> imu_pub_;
+  std::unique_ptr<Bled112Client> client_;
+  std::vector<myo::StampReconstructor> emg_stamps_, imu_stamps_;
+  std::array<ArmbandCounters, 2> counters_{};
+  std::array<int, 2> next_characteristic_{{-1, -1}};
+  std::array<bool, 2> streamed_{{false, false}};
+  std::array<std::vector<recording::EmgRecord>, 2> emg_rows_;
+  std::array<std::vector<recording::ImuRecord>, 2> imu_rows_;
+  int64_t clock_offset_ns_ = 0;  // system - steady at start: arrival = steady + offset
+};
+
+}  // namespace tonus::acquisition
