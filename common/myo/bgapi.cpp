@@ -306,6 +306,10 @@ bool DecodeResult(const Frame& f, Result* out) {
   if (f.event ||
       !LayoutFits(Direction::kFromDongle, false, f.cls, f.id, f.payload.data(), f.length))
     return false;
+  if (f.length == 0) {  // system_hello: no result field
+    out->result = 0;
+    return true;
+  }
   if (f.length == 2) {  // gap: result
     out->result = U16(f.payload.data());
     return true;

@@ -57,15 +57,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   myo::StampConfig cfg;
   cfg.window = 16;
   cfg.min_fit_points = 4;
+  cfg.hold = 4;
   myo::StampReconstructor rec(cfg);
-  int64_t stamps[4];
+  myo::StampedBatch out[myo::StampReconstructor::kMaxHold + 1];
+  int count = 0;
   for (std::size_t k = 0; k + 9 <= size && k < 9 * 64; k += 9) {
     int64_t t = 0;
     std::memcpy(&t, data + k, 8);
     t &= (int64_t{1} << 52) - 1;  // arrivals within ~52 days: keeps the maths in range
-    uint64_t missing = 0;
     if (data[k + 8] & 0x80) rec.Discontinuity();
-    rec.Add(t, 1 + (data[k + 8] & 3), stamps, &missing);
+    rec.Add(t, 1 + (data[k + 8] & 3), (data[k + 8] >> 2) & 7, out, &count);
   }
+  rec.Flush(out);
   return 0;
 }

@@ -21,6 +21,10 @@ struct Scenario {
   // Lost stretches [from_s, to_s): notifications whose last sample falls inside are dropped.
   std::vector<std::pair<double, double>> lost;
   bool discontinuity_after_loss = false;  // call Discontinuity() (a reconnect) after each
+  // Busy host [from_s, to_s): notifications ready inside arrive at to_s (a backlog, no loss).
+  std::vector<std::pair<double, double>> late;
+  // Single notifications lost and known to be (as the EMG characteristic rotation shows).
+  std::vector<uint64_t> known_lost_notifications;
   StampConfig stamps;
 };
 
@@ -52,6 +56,28 @@ inline Result Run(const Scenario& sc) {
   const auto notifications = static_cast<uint64_t>(sc.seconds * sc.rate_hz / n);
   bool was_lost = false;
   int64_t last_arrival = 0;
+  uint64_t known = 0;
+  struct Pending {
+    uint64_t j;
+    int64_t arrival;
+  };
+  std::vector<Pending> pending;  // by reconstructor id
+  StampedBatch out[StampReconstructor::kMaxHold + 1];
+  const auto take = [&](int count) {
+    for (int c = 0; c < count; ++c) {
+      const Pending& p = pending.at(out[c].id);
+      for (int i = 0; i < out[c].n; ++i) {
+        SampleOut so;
+        so.true_index = p.j * n + static_cast<uint64_t>(i);
+        so.true_ns =
+            t0 + static_cast<int64_t>(std::llround(static_cast<double>(so.true_index) * period));
+        so.arrival_ns = p.arrival;
+        so.stamp_ns = out[c].stamps[static_cast<std::size_t>(i)];
+        so.index = out[c].first_index + static_cast<uint64_t>(i);
+        r.samples.push_back(so);
+      }
+    }
+  };
   for (uint64_t j = 0; j < notifications; ++j) {
     const uint64_t last = j * n + n - 1;
     const double t_last_s = static_cast<double>(last) * period * 1e-9;
@@ -59,30 +85,29 @@ inline Result Run(const Scenario& sc) {
     for (const auto& l : sc.lost) lost = lost || (t_last_s >= l.first && t_last_s < l.second);
     const int64_t ready =
         t0 + static_cast<int64_t>(std::llround(static_cast<double>(last) * period));
-    if (lost) {
+    bool known_lost = false;
+    for (uint64_t k : sc.known_lost_notifications) known_lost = known_lost || k == j;
+    if (lost || known_lost) {
       r.lost_samples += n;
-      was_lost = true;
+      if (known_lost) known += n;
+      was_lost = was_lost || lost;
       continue;
     }
     if (was_lost && sc.discontinuity_after_loss) rec.Discontinuity();
     was_lost = false;
     int64_t arrival = burst.Delivery(ready - t0) + t0 + jitter(rng);
+    for (const auto& l : sc.late)
+      if (t_last_s >= l.first && t_last_s < l.second)
+        arrival = std::max(arrival, t0 + static_cast<int64_t>(l.second * 1e9) + jitter(rng));
     arrival = std::max(arrival, last_arrival);  // one serial line: in order
     last_arrival = arrival;
-    int64_t stamps[8];
-    uint64_t missing = 0;
-    const uint64_t first = rec.Add(arrival, n, stamps, &missing);
-    for (int i = 0; i < n; ++i) {
-      SampleOut s;
-      s.true_index = j * n + static_cast<uint64_t>(i);
-      s.true_ns =
-          t0 + static_cast<int64_t>(std::llround(static_cast<double>(s.true_index) * period));
-      s.arrival_ns = arrival;
-      s.stamp_ns = stamps[i];
-      s.index = first + static_cast<uint64_t>(i);
-      r.samples.push_back(s);
-    }
+    pending.push_back({j, arrival});
+    int count = 0;
+    rec.Add(arrival, n, known, out, &count);
+    known = 0;
+    take(count);
   }
+  take(rec.Flush(out));
   r.stats = rec.stats();
   return r;
 }

@@ -23,7 +23,7 @@ int main() {
           sc.rate_hz = 50;
           sc.per_notification = 1;
           sc.stamps.window = 1000;
-          sc.stamps.min_fit_points = 50;
+          sc.stamps.min_fit_points = 100;
         }
         const auto r = sim::Run(sc);
         const auto e = sim::Errors(r, kind == 0 ? 400 : 100);

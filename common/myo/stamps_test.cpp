@@ -74,7 +74,7 @@ TEST(MyoStamps, ImuAt50Hz) {
   sc.rate_hz = 50;
   sc.per_notification = 1;
   sc.stamps.window = 1000;
-  sc.stamps.min_fit_points = 50;
+  sc.stamps.min_fit_points = 100;
   const auto r = sim::Run(sc);
   ExpectWellFormed(r, 20e6);
   EXPECT_LT(sim::Errors(r, 100).max_abs, 20e6);
@@ -83,6 +83,7 @@ TEST(MyoStamps, ImuAt50Hz) {
 
 TEST(MyoStamps, AStallIsAGapWithItsSamplesCountedNotInvented) {
   sim::Scenario sc;
+  sc.stamps.loss_quantum = 2;           // whole notifications
   sc.lost = {{5.0, 5.3}, {9.0, 9.02}};  // 300 ms and 20 ms (4 samples > 3 periods)
   const auto r = sim::Run(sc);
   ExpectWellFormed(r, 5e6);
@@ -92,6 +93,49 @@ TEST(MyoStamps, AStallIsAGapWithItsSamplesCountedNotInvented) {
   // The index continues across the gap by the lost count: index == true index throughout.
   for (const auto& s : r.samples) ASSERT_EQ(s.index, s.true_index);
   EXPECT_LT(sim::Errors(r, 400).max_abs, 5e6);
+}
+
+TEST(MyoStamps, ABacklogIsLateNotLost) {
+  // The host reads nothing for 80 ms, then the backlog: held, decided on the least late one.
+  sim::Scenario sc;
+  sc.stamps.loss_quantum = 2;
+  sc.late = {{5.0, 5.08}, {11.0, 11.05}};
+  const auto r = sim::Run(sc);
+  ExpectWellFormed(r, 5e6);
+  EXPECT_EQ(r.stats.gaps, 0u);
+  EXPECT_EQ(r.stats.missing, 0u);
+  EXPECT_EQ(r.stats.late, 2u);
+  for (const auto& s : r.samples) ASSERT_EQ(s.index, s.true_index);
+  EXPECT_LT(sim::Errors(r, 400).max_abs, 5e6);
+}
+
+TEST(MyoStamps, ABacklogThenALossInOneHold) {
+  // Late notifications, then a 300 ms loss while they are still held: the loss is placed
+  // where every later notification stays late, not where the least late one is.
+  sim::Scenario sc;
+  sc.stamps.loss_quantum = 2;
+  sc.late = {{5.0, 5.05}};
+  sc.lost = {{5.05, 5.35}};
+  const auto r = sim::Run(sc);
+  ExpectWellFormed(r, 5e6);
+  EXPECT_EQ(r.stats.gaps, 1u);
+  EXPECT_EQ(r.stats.missing, r.lost_samples);
+  for (const auto& s : r.samples) ASSERT_EQ(s.index, s.true_index);
+  EXPECT_LT(sim::Errors(r, 400).max_abs, 5e6);
+}
+
+TEST(MyoStamps, KnownLossesAndQuantisedStalls) {
+  // EMG as tonus-myo feeds it: single lost notifications are known from the characteristic
+  // rotation; a stall of 32 notifications (a multiple of the rotation) from timing, in 8s.
+  sim::Scenario sc;
+  sc.stamps.loss_quantum = 8;
+  sc.known_lost_notifications = {700, 1201, 1202};
+  sc.lost = {{8.0, 8.32}};
+  const auto r = sim::Run(sc);
+  ExpectWellFormed(r, 5e6);
+  EXPECT_EQ(r.stats.missing, r.lost_samples);
+  EXPECT_EQ(r.stats.gaps, 3u);
+  for (const auto& s : r.samples) ASSERT_EQ(s.index, s.true_index);
 }
 
 TEST(MyoStamps, ReconnectDiscontinuity) {

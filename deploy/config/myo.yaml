@@ -14,15 +14,22 @@ bled112:
 stamps:                     # per-sample stamp reconstruction (myo/stamps.hpp)
   emg:
     window: 2000            # notifications in the drift fit (2 samples each: 20 s), 8..4096
-    min_fit_points: 100     # notifications before the rate is fitted (nominal 200 Hz before)
-    max_rate_error: 0.02    # fitted rate within nominal x (1 +- this)
+    min_fit_points: 200     # notifications before the rate is fitted (nominal 200 Hz before)
+    max_rate_error: 0.001   # fitted rate within nominal x (1 +- this): crystals are within
+                            # a few 100 ppm, a tight bound keeps a burst from tilting it
     gap_periods: 3.0        # a notification later than this many periods is a gap
     slew: 0.02              # stamp offset change per sample, fraction of a period
+    hold: 32                # late notifications held (320 ms) to tell a backlog from a loss
+    loss_quantum: 8         # samples lost in multiples of 8 (smaller losses: the rotation of
+                            # the 4 EMG characteristics shows them)
   imu:
     window: 1000            # notifications (1 sample each: 20 s)
-    min_fit_points: 50
-    max_rate_error: 0.02
+    min_fit_points: 100
+    max_rate_error: 0.001
     gap_periods: 3.0
     slew: 0.02
+    hold: 16                # 320 ms
+    loss_quantum: 1
 status_period_s: 1.0        # s between status lines in the log
 duration_s: 0.0             # s to run, 0 = until SIGINT/SIGTERM (--duration overrides)
+hold_timeout_s: 0.5         # s a late stretch is held when nothing follows it, > 0

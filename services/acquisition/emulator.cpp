@@ -93,7 +93,8 @@ struct Band {
   bool cccd_imu = false, cccd_emg[4] = {false, false, false, false};
   myo::EmgMode emg_mode = myo::EmgMode::kNone;
   myo::ImuMode imu_mode = myo::ImuMode::kNone;
-  uint64_t emg_j = 0, imu_j = 0;  // next notification (over all loops)
+  uint64_t emg_j = 0, imu_j = 0;       // next notification (over all loops)
+  double emg_dt = 5e6, imu_dt = 20e6;  // ns, mean sample intervals of the recording
   bool pending = false;
   int64_t pending_deliver = 0;
   std::unique_ptr<myo::BurstModel> burst;
@@ -137,7 +138,19 @@ class Emulator {
       bands_.push_back(std::move(band));
     }
     first_ns_ = first;
-    period_ns_ = last - first + 5'000'000;  // a loop starts one EMG period after the last sample
+    (void)last;
+    // The sensor's clock runs on: in every loop sample g (counted over the loops) of a stream
+    // is at its first stamp + g x its mean interval, so each stream stays evenly spaced
+    // across loop boundaries (loop 0 reproduces an evenly stamped recording exactly).
+    for (auto& b : bands_) {
+      const auto& e = b.data.emg;
+      b.emg_dt = static_cast<double>(e.back().stamp_ns - e.front().stamp_ns) /
+                 static_cast<double>(e.size() - 1);
+      const auto& i = b.data.imu;
+      b.imu_dt = i.size() > 1 ? static_cast<double>(i.back().stamp_ns - i.front().stamp_ns) /
+                                    static_cast<double>(i.size() - 1)
+                              : 20e6;
+    }
   }
 
   EmulatorReport Run(const volatile bool* stop) {
@@ -440,8 +453,12 @@ class Emulator {
     return false;
   }
 
-  int64_t Rel(int64_t stamp_ns, uint64_t loop) const {
-    return stamp_ns - first_ns_ + static_cast<int64_t>(loop) * period_ns_;
+  // Sensor time (relative to S0) of sample `g` (counted over all loops) of a stream.
+  int64_t Rel(const Band& b, bool emg, uint64_t g) const {
+    const double first = static_cast<double>(
+        (emg ? b.data.emg.front().stamp_ns : b.data.imu.front().stamp_ns) - first_ns_);
+    return static_cast<int64_t>(
+        std::llround(first + static_cast<double>(g) * (emg ? b.emg_dt : b.imu_dt)));
   }
 
   // Streams what is due for one armband; returns true when its recording is finished.
@@ -454,8 +471,8 @@ class Emulator {
       const bool has_e = b.emg_j < ne * loops, has_i = b.imu_j < ni * loops;
       if (!has_e && !has_i) return true;
       int64_t re = INT64_MAX, ri = INT64_MAX;
-      if (has_e) re = s0_ + Rel(b.data.emg[(b.emg_j % ne) * 2 + 1].stamp_ns, b.emg_j / ne);
-      if (has_i) ri = s0_ + Rel(b.data.imu[b.imu_j % ni].stamp_ns, b.imu_j / ni);
+      if (has_e) re = s0_ + Rel(b, true, b.emg_j * 2 + 1);
+      if (has_i) ri = s0_ + Rel(b, false, b.imu_j);
       const bool emg = re <= ri;
       const int64_t ready = emg ? re : ri;
       if (ready > now) {
@@ -507,7 +524,7 @@ class Emulator {
     }
     report_.emg_sent[bi] += 2;
     for (uint64_t k = 0; k < 2; ++k)
-      Log("emg", bi, row + k, loop, s0_sys_ + Rel(b.data.emg[row + k].stamp_ns, loop));
+      Log("emg", bi, row + k, loop, s0_sys_ + Rel(b, true, j * 2 + k));
   }
 
   void SendImu(std::size_t bi, uint64_t ni, int64_t ready) {
@@ -535,7 +552,7 @@ class Emulator {
              .U8(bgapi::kAttValueNotify)
              .Array(bytes.data(), bytes.size()));
     ++report_.imu_sent[bi];
-    Log("imu", bi, row, loop, s0_sys_ + Rel(r.stamp_ns, loop));
+    Log("imu", bi, row, loop, s0_sys_ + Rel(b, false, j));
   }
 
   void Log(const char* kind, std::size_t band, uint64_t row, uint64_t loop, int64_t sensor_ns) {
@@ -556,7 +573,7 @@ class Emulator {
   int master_;
   std::vector<Attr> table_;
   std::vector<Band> bands_;
-  int64_t first_ns_ = 0, period_ns_ = 0;
+  int64_t first_ns_ = 0;
   int64_t s0_ = 0, s0_sys_ = 0;
   bool scanning_ = false;
   int64_t next_scan_ = 0;

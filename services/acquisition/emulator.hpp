@@ -56,7 +56,8 @@ struct EmulatorConfig {
   std::vector<Fault> faults;
   myo::BurstPattern burst;
   double wait_timeout_s = 60.0;  // exit 1 when no armband was set to stream by then
-  double linger_s = 0.3;         // s the dongle stays after the last notification
+  double linger_s = 1.0;         // s the dongle stays after the last notification (the
+                                 // client reads what is buffered: a closed pty drops it)
   std::string sent_log;          // CSV of every sample sent ("" = none)
 };
 

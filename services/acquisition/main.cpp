@@ -75,9 +75,12 @@ int main(int argc, char** argv) {
           reader.Number(p + "max_rate_error", &s->max_rate_error);
           reader.Number(p + "gap_periods", &s->gap_periods);
           reader.Number(p + "slew", &s->slew);
+          reader.Integer(p + "hold", &s->hold);
+          reader.Integer(p + "loss_quantum", &s->loss_quantum);
         }
         reader.Number("status_period_s", &config.status_period_s);
         reader.Number("duration_s", &config.duration_s);
+        reader.Number("hold_timeout_s", &config.hold_timeout_s);
         reader.Finish();
         if (!backend.empty()) cfg_backend = backend;
         if (cfg_backend == "bluez") {

@@ -22,10 +22,13 @@ const char* LinkName(LinkState s) {
 
 MyoNodeConfig::MyoNodeConfig() {
   emg_stamps.nominal_rate_hz = 200.0;
-  emg_stamps.window = 2000;  // notifications: 20 s at 100 notifications/s
+  emg_stamps.window = 2000;     // notifications: 20 s at 100 notifications/s
+  emg_stamps.hold = 32;         // 320 ms of notifications to tell a backlog from a loss
+  emg_stamps.loss_quantum = 8;  // smaller EMG losses show in the characteristic rotation
   imu_stamps.nominal_rate_hz = 50.0;
   imu_stamps.window = 1000;  // 20 s
-  imu_stamps.min_fit_points = 50;
+  imu_stamps.min_fit_points = 100;
+  imu_stamps.hold = 16;  // 320 ms
 }
 
 bool MyoNodeConfig::IsValid(std::string* why) const {
@@ -69,60 +72,91 @@ MyoNode::MyoNode(const MyoNodeConfig& config, dds::Transport& transport,
 void MyoNode::OnEmg(int band, int characteristic, int64_t arrival_ns,
                     const myo::EmgNotification& n) {
   const auto b = static_cast<std::size_t>(band);
-  auto& rec = emg_stamps_[b];
   // The Myo sends its EMG notifications on characteristics 0, 1, 2, 3, 0, ... in turn: a skip
   // is a lost (or malformed) notification of 2 samples.
+  uint64_t known_lost = 0;
   if (next_characteristic_[b] >= 0 && characteristic != next_characteristic_[b])
-    rec.Skip(2 * static_cast<uint64_t>((characteristic - next_characteristic_[b] + 4) % 4));
+    known_lost = 2 * static_cast<uint64_t>((characteristic - next_characteristic_[b] + 4) % 4);
   next_characteristic_[b] = (characteristic + 1) % 4;
-  int64_t stamps[2];
-  uint64_t missing = 0;
-  const uint64_t first = rec.Add(arrival_ns, 2, stamps, &missing);
-  for (int i = 0; i < 2; ++i) {
-    msg::EmgSample m;
-    m.stamp_ns = stamps[i];
-    m.source_stamp_ns = stamps[i];
-    m.armband = static_cast<uint8_t>(band);
-    m.seq = static_cast<uint32_t>(first + static_cast<uint64_t>(i));  // wraps, as the IDL says
-    m.emg = n.samples[static_cast<std::size_t>(i)];
-    emg_pub_->Publish(m);
-    if (!config_.csv_dir.empty()) emg_rows_[b].push_back({m.stamp_ns, m.emg});
+  streamed_[b] = true;
+  int count = 0;
+  const uint64_t id = emg_stamps_[b].Add(arrival_ns, 2, known_lost, out_.data(), &count);
+  emg_held_[b][id % kRing] = n;
+  PublishEmg(b, out_.data(), count);
+}
+
+void MyoNode::PublishEmg(std::size_t b, const myo::StampedBatch* batches, int count) {
+  for (int c = 0; c < count; ++c) {
+    const myo::StampedBatch& batch = batches[c];
+    const myo::EmgNotification& n = emg_held_[b][batch.id % kRing];
+    for (int i = 0; i < batch.n; ++i) {
+      msg::EmgSample m;
+      m.stamp_ns = batch.stamps[static_cast<std::size_t>(i)];
+      m.source_stamp_ns = m.stamp_ns;
+      m.armband = static_cast<uint8_t>(b);
+      m.seq = static_cast<uint32_t>(batch.first_index + static_cast<uint64_t>(i));  // wraps
+      m.emg = n.samples[static_cast<std::size_t>(i)];
+      emg_pub_->Publish(m);
+      if (!config_.csv_dir.empty()) emg_rows_[b].push_back({m.stamp_ns, m.emg});
+    }
+    counters_[b].emg += static_cast<uint64_t>(batch.n);
   }
-  auto& c = counters_[b];
-  c.emg += 2;
-  c.emg_missing = rec.stats().missing;
+  counters_[b].emg_missing = emg_stamps_[b].stats().missing;
 }
 
 void MyoNode::OnImu(int band, int64_t arrival_ns, const myo::ImuNotification& n) {
   const auto b = static_cast<std::size_t>(band);
-  auto& rec = imu_stamps_[b];
-  int64_t stamp = 0;
-  uint64_t missing = 0;
-  const uint64_t index = rec.Add(arrival_ns, 1, &stamp, &missing);
-  msg::ImuSample m;
-  m.stamp_ns = stamp;
-  m.source_stamp_ns = stamp;
-  m.armband = static_cast<uint8_t>(band);
-  m.seq = static_cast<uint32_t>(index);
-  m.orientation = n.orientation;
-  for (int k = 0; k < 3; ++k) {
-    m.accel[k] = n.accel[k] * recording::kStandardGravity;  // g -> m/s^2
-    m.gyro[k] = n.gyro[k] * kPi / 180.0;                    // deg/s -> rad/s
+  streamed_[b] = true;
+  int count = 0;
+  const uint64_t id = imu_stamps_[b].Add(arrival_ns, 1, 0, out_.data(), &count);
+  imu_held_[b][id % kRing] = n;
+  PublishImu(b, out_.data(), count);
+}
+
+void MyoNode::PublishImu(std::size_t b, const myo::StampedBatch* batches, int count) {
+  for (int c = 0; c < count; ++c) {
+    const myo::StampedBatch& batch = batches[c];
+    const myo::ImuNotification& n = imu_held_[b][batch.id % kRing];
+    msg::ImuSample m;
+    m.stamp_ns = batch.stamps[0];
+    m.source_stamp_ns = m.stamp_ns;
+    m.armband = static_cast<uint8_t>(b);
+    m.seq = static_cast<uint32_t>(batch.first_index);
+    m.orientation = n.orientation;
+    for (int k = 0; k < 3; ++k) {
+      m.accel[k] = n.accel[k] * recording::kStandardGravity;  // g -> m/s^2
+      m.gyro[k] = n.gyro[k] * kPi / 180.0;                    // deg/s -> rad/s
+    }
+    imu_pub_->Publish(m);
+    if (!config_.csv_dir.empty()) {
+      recording::ImuRecord r;
+      r.stamp_ns = m.stamp_ns;
+      r.orientation = Eigen::Quaterniond(m.orientation[3], m.orientation[0], m.orientation[1],
+                                         m.orientation[2]);
+      r.accel = Eigen::Vector3d(m.accel[0], m.accel[1], m.accel[2]);
+      r.gyro = Eigen::Vector3d(m.gyro[0], m.gyro[1], m.gyro[2]);
+      r.has_accel = r.has_gyro = true;
+      imu_rows_[b].push_back(r);
+    }
+    ++counters_[b].imu;
   }
-  imu_pub_->Publish(m);
-  if (!config_.csv_dir.empty()) {
-    recording::ImuRecord r;
-    r.stamp_ns = stamp;
-    r.orientation =
-        Eigen::Quaterniond(m.orientation[3], m.orientation[0], m.orientation[1], m.orientation[2]);
-    r.accel = Eigen::Vector3d(m.accel[0], m.accel[1], m.accel[2]);
-    r.gyro = Eigen::Vector3d(m.gyro[0], m.gyro[1], m.gyro[2]);
-    r.has_accel = r.has_gyro = true;
-    imu_rows_[b].push_back(r);
+  counters_[b].imu_missing = imu_stamps_[b].stats().missing;
+}
+
+// Suspect stretches are decided when enough notifications followed; when none follow (the
+// stream stopped, the link dropped) they are decided after hold_timeout_s, or at the end.
+void MyoNode::FlushHeld(int band) {
+  const int64_t now = service::SteadyNowNs() + clock_offset_ns_;
+  const auto timeout = static_cast<int64_t>(config_.hold_timeout_s * 1e9);
+  for (std::size_t b = 0; b < emg_stamps_.size(); ++b) {
+    const bool all = band == -1 || band == static_cast<int>(b);
+    auto& e = emg_stamps_[b];
+    if (e.held() > 0 && (all || now - e.held_since_ns() > timeout))
+      PublishEmg(b, out_.data(), e.Flush(out_.data()));
+    auto& i = imu_stamps_[b];
+    if (i.held() > 0 && (all || now - i.held_since_ns() > timeout))
+      PublishImu(b, out_.data(), i.Flush(out_.data()));
   }
-  auto& c = counters_[b];
-  ++c.imu;
-  c.imu_missing = rec.stats().missing;
 }
 
 void MyoNode::OnBattery(int band, uint8_t percent) {
@@ -133,13 +167,14 @@ void MyoNode::OnBattery(int band, uint8_t percent) {
 void MyoNode::OnLink(int band, LinkState state) {
   const auto b = static_cast<std::size_t>(band);
   counters_[b].link = state;
-  if (state == LinkState::kStreaming) {
+  if (state != LinkState::kStreaming) FlushHeld(band);  // what came before the link went
+  if (state == LinkState::kConnecting) {
+    // Notifications may flow before the configuration finished (after set mode).
     next_characteristic_[b] = -1;
     if (streamed_[b]) {  // a reconnect: the samples in between are lost
       emg_stamps_[b].Discontinuity();
       imu_stamps_[b].Discontinuity();
     }
-    streamed_[b] = true;
   }
 }
 
@@ -188,6 +223,7 @@ int MyoNode::Run(service::ShutdownFlag shutdown) {
         Clock::now() - start >= std::chrono::duration<double>(config_.duration_s))
       break;
     client_->Step(20'000'000);
+    FlushHeld(-2);
     if (Clock::now() >= next_status) {
       LogStatus();
       next_status += std::chrono::duration_cast<Clock::duration>(
@@ -195,6 +231,7 @@ int MyoNode::Run(service::ShutdownFlag shutdown) {
     }
   }
   client_->Close();
+  FlushHeld(-1);
   LogStatus();
   WriteCsv();
   for (std::size_t b = 0; b < emg_stamps_.size(); ++b) {

@@ -24,6 +24,7 @@ struct MyoNodeConfig {
   myo::StampConfig imu_stamps;   // nominal 50 Hz
   double status_period_s = 1.0;  // s between status log lines
   double duration_s = 0.0;       // s to run, 0 = until SIGINT/SIGTERM
+  double hold_timeout_s = 0.5;   // s a suspect stretch may be held when no more data comes
   std::string csv_dir;           // "" = no CSV
   MyoNodeConfig();
   bool IsValid(std::string* why) const;
@@ -62,6 +63,17 @@ class MyoNode : public MyoSink {
  private:
   void LogStatus();
   void WriteCsv() const;
+  void PublishEmg(std::size_t band, const myo::StampedBatch* batches, int count);
+  void PublishImu(std::size_t band, const myo::StampedBatch* batches, int count);
+  // Decides held stretches: of every armband held longer than hold_timeout_s, or all of
+  // armband `band` (-1: of every armband) now.
+  void FlushHeld(int band);
+
+  // Payloads of notifications the reconstructors may still hold, by id (ring, > kMaxHold).
+  static constexpr std::size_t kRing = 128;
+  std::array<std::array<myo::EmgNotification, kRing>, 2> emg_held_{};
+  std::array<std::array<myo::ImuNotification, kRing>, 2> imu_held_{};
+  std::array<myo::StampedBatch, myo::StampReconstructor::kMaxHold + 1> out_{};
 
   MyoNodeConfig config_;
   std::unique_ptr<dds::Publisher<msg::EmgSample>> emg_pub_;
