@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "core/version.hpp"
 #include "services/acquisition/emulator.hpp"
 #include "services/acquisition/serial_link.hpp"
 
@@ -31,6 +32,8 @@ int main(int argc, char** argv) {
   std::string link, upper, forearm, faults, bus_address;
   EmulatorConfig config;
   uint64_t seed = config.burst.seed;
+  app.set_version_flag("--version", tonus::core::VersionLine("tonus-myo-emulator"),
+                       "print the version and the git revision built from, and exit");
   app.add_flag("--bled112", bled112, "emulate a BLED112 dongle (BGAPI) on a pseudo-terminal");
   app.add_flag("--bluez", bluez, "emulate BlueZ on a D-Bus bus (not in this version)");
   app.add_option("--bus-address", bus_address, "with --bluez: the private bus address");

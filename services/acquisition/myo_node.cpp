@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <thread>
 
 #include "recording/myo_csv.hpp"
 
@@ -69,8 +70,89 @@ MyoNode::MyoNode(const MyoNodeConfig& config, dds::Transport& transport,
                                             [offset] { return service::SteadyNowNs() + offset; });
 }
 
+void MyoNode::Push(const Event& e) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (events_.size() >= kMaxEvents) {
+      ++events_dropped_;
+      return;
+    }
+    events_.push_back(e);
+  }
+  cv_.notify_one();
+}
+
 void MyoNode::OnEmg(int band, int characteristic, int64_t arrival_ns,
                     const myo::EmgNotification& n) {
+  Event e;
+  e.kind = Event::Kind::kEmg;
+  e.band = band;
+  e.characteristic = characteristic;
+  e.arrival_ns = arrival_ns;
+  e.emg = n;
+  Push(e);
+}
+void MyoNode::OnImu(int band, int64_t arrival_ns, const myo::ImuNotification& n) {
+  Event e;
+  e.kind = Event::Kind::kImu;
+  e.band = band;
+  e.arrival_ns = arrival_ns;
+  e.imu = n;
+  Push(e);
+}
+void MyoNode::OnBattery(int band, uint8_t percent) {
+  Event e;
+  e.kind = Event::Kind::kBattery;
+  e.band = band;
+  e.battery = percent;
+  Push(e);
+}
+void MyoNode::OnLink(int band, LinkState state) {
+  Event e;
+  e.kind = Event::Kind::kLink;
+  e.band = band;
+  e.link = state;
+  e.reconnects = client_->reconnects(band);  // reader thread: the client's own
+  Push(e);
+}
+void MyoNode::OnMalformed(int band) {
+  Event e;
+  e.kind = Event::Kind::kMalformed;
+  e.band = band;
+  Push(e);
+}
+
+void MyoNode::Handle(const Event& e) {
+  const auto b = static_cast<std::size_t>(e.band);
+  switch (e.kind) {
+    case Event::Kind::kEmg:
+      return HandleEmg(e.band, e.characteristic, e.arrival_ns, e.emg);
+    case Event::Kind::kImu:
+      return HandleImu(e.band, e.arrival_ns, e.imu);
+    case Event::Kind::kBattery:
+      counters_[b].battery = e.battery;
+      if (e.battery < 10) spdlog::warn("myo: armband {} battery at {} %", e.band, e.battery);
+      return;
+    case Event::Kind::kLink:
+      return HandleLink(e.band, e.link, e.reconnects);
+    case Event::Kind::kMalformed:
+      ++counters_[b].malformed;
+      return;
+  }
+}
+
+std::size_t MyoNode::DrainEvents() {
+  std::deque<Event> batch;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    batch.swap(events_);
+  }
+  for (const auto& e : batch) Handle(e);
+  return batch.size();
+}
+
+void MyoNode::HandleEmg(int band, int characteristic, int64_t arrival_ns,
+                        const myo::EmgNotification& n) {
   const auto b = static_cast<std::size_t>(band);
   // The Myo sends its EMG notifications on characteristics 0, 1, 2, 3, 0, ... in turn: a skip
   // is a lost (or malformed) notification of 2 samples.
@@ -104,7 +186,7 @@ void MyoNode::PublishEmg(std::size_t b, const myo::StampedBatch* batches, int co
   counters_[b].emg_missing = emg_stamps_[b].stats().missing;
 }
 
-void MyoNode::OnImu(int band, int64_t arrival_ns, const myo::ImuNotification& n) {
+void MyoNode::HandleImu(int band, int64_t arrival_ns, const myo::ImuNotification& n) {
   const auto b = static_cast<std::size_t>(band);
   streamed_[b] = true;
   int count = 0;
@@ -159,14 +241,10 @@ void MyoNode::FlushHeld(int band) {
   }
 }
 
-void MyoNode::OnBattery(int band, uint8_t percent) {
-  counters_[static_cast<std::size_t>(band)].battery = percent;
-  if (percent < 10) spdlog::warn("myo: armband {} battery at {} %", band, percent);
-}
-
-void MyoNode::OnLink(int band, LinkState state) {
+void MyoNode::HandleLink(int band, LinkState state, uint64_t reconnects) {
   const auto b = static_cast<std::size_t>(band);
   counters_[b].link = state;
+  counters_[b].reconnects = reconnects;
   if (state != LinkState::kStreaming) FlushHeld(band);  // what came before the link went
   if (state == LinkState::kConnecting) {
     // Notifications may flow before the configuration finished (after set mode).
@@ -178,8 +256,6 @@ void MyoNode::OnLink(int band, LinkState state) {
   }
 }
 
-void MyoNode::OnMalformed(int band) { ++counters_[static_cast<std::size_t>(band)].malformed; }
-
 void MyoNode::LogStatus() {
   for (std::size_t b = 0; b < emg_stamps_.size(); ++b) {
     auto& c = counters_[b];
@@ -189,7 +265,6 @@ void MyoNode::LogStatus() {
     c.emg_rate_hz = e.rate_hz;
     c.imu_rate_hz = i.rate_hz;
     c.emg_jitter_ms = e.jitter_ns * 1e-6;
-    c.reconnects = client_->reconnects(static_cast<int>(b));
     spdlog::info(
         "myo: {} {} battery {} % emg {} ({:.2f} Hz, jitter {:.2f} ms) imu {} ({:.2f} Hz) gaps {} "
         "missing {}+{} malformed {} reconnects {}",
@@ -218,11 +293,19 @@ int MyoNode::Run(service::ShutdownFlag shutdown) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   auto next_status = start + std::chrono::duration<double>(config_.status_period_s);
+  std::thread reader([this] {
+    while (!stop_reader_.load(std::memory_order_relaxed)) client_->Step(20'000'000);
+    client_->Close();
+  });
   while (!shutdown.requested()) {
     if (config_.duration_s > 0 &&
         Clock::now() - start >= std::chrono::duration<double>(config_.duration_s))
       break;
-    client_->Step(20'000'000);
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      cv_.wait_for(lock, std::chrono::milliseconds(20), [this] { return !events_.empty(); });
+    }
+    DrainEvents();
     FlushHeld(-2);
     if (Clock::now() >= next_status) {
       LogStatus();
@@ -230,10 +313,15 @@ int MyoNode::Run(service::ShutdownFlag shutdown) {
           std::chrono::duration<double>(config_.status_period_s));
     }
   }
-  client_->Close();
+  stop_reader_.store(true);
+  reader.join();
+  DrainEvents();
   FlushHeld(-1);
   LogStatus();
   WriteCsv();
+  if (events_dropped_ > 0)
+    spdlog::warn("myo: {} events dropped (the worker fell behind by {} events)", events_dropped_,
+                 kMaxEvents);
   for (std::size_t b = 0; b < emg_stamps_.size(); ++b) {
     const auto& c = counters_[b];
     std::printf(

@@ -5,8 +5,12 @@
 // stamp_ns = source_stamp_ns = reconstructed sensor time, IMU in SI units), and optionally the
 // same samples as Myo Data Capture CSV sets (--csv DIR: DIR/upper_arm/, DIR/forearm/).
 #include <array>
+#include <atomic>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -43,6 +47,10 @@ struct ArmbandCounters {
   double emg_jitter_ms = 0;
 };
 
+// Threads: a reader thread runs the BLED112 client (serial I/O, arrival stamps taken as the
+// bytes are read) and queues what the sink receives; the worker (Run's thread) stamps,
+// publishes and writes, so a publisher that blocks (a reliable writer waiting for
+// acknowledgements) never delays the serial reads and so never distorts arrival times.
 class MyoNode : public MyoSink {
  public:
   MyoNode(const MyoNodeConfig& config, dds::Transport& transport,
@@ -53,6 +61,7 @@ class MyoNode : public MyoSink {
     return counters_[static_cast<std::size_t>(band)];
   }
 
+  // MyoSink (reader thread): queue the event.
   void OnEmg(int band, int characteristic, int64_t arrival_ns,
              const myo::EmgNotification& n) override;
   void OnImu(int band, int64_t arrival_ns, const myo::ImuNotification& n) override;
@@ -61,6 +70,30 @@ class MyoNode : public MyoSink {
   void OnMalformed(int band) override;
 
  private:
+  struct Event {
+    enum class Kind : uint8_t { kEmg, kImu, kBattery, kLink, kMalformed } kind = Kind::kEmg;
+    int band = 0;
+    int characteristic = 0;
+    int64_t arrival_ns = 0;
+    myo::EmgNotification emg;
+    myo::ImuNotification imu;
+    uint8_t battery = 0;
+    LinkState link = LinkState::kDisconnected;
+    uint64_t reconnects = 0;
+  };
+  void Push(const Event& e);
+  void Handle(const Event& e);  // worker thread
+  void HandleEmg(int band, int characteristic, int64_t arrival_ns, const myo::EmgNotification& n);
+  void HandleImu(int band, int64_t arrival_ns, const myo::ImuNotification& n);
+  void HandleLink(int band, LinkState state, uint64_t reconnects);
+  std::size_t DrainEvents();
+
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Event> events_;
+  uint64_t events_dropped_ = 0;
+  static constexpr std::size_t kMaxEvents = 1 << 16;  // ~100 s of two armbands
+  std::atomic<bool> stop_reader_{false};
   void LogStatus();
   void WriteCsv() const;
   void PublishEmg(std::size_t band, const myo::StampedBatch* batches, int count);
