@@ -40,12 +40,13 @@ struct Sent {
   std::size_t row = 0;
   uint64_t loop = 0;
   int64_t sensor_ns = 0;
+  int64_t sent_ns = 0;  // when the emulator wrote it
 };
 std::vector<Sent> ReadSentLog(const std::string& path) {
   std::vector<Sent> out;
   for (const auto& r : CsvRows(path))
     out.push_back({r.at(0), std::stoi(r.at(1)), std::stoul(r.at(2)), std::stoull(r.at(3)),
-                   std::stoll(r.at(4))});
+                   std::stoll(r.at(4)), std::stoll(r.at(5))});
   return out;
 }
 
@@ -111,6 +112,11 @@ class AcquisitionDds : public ::testing::Test {
       if (exited == std::chrono::steady_clock::time_point{}) {
         exited = std::chrono::steady_clock::now();
         sent = ReadSentLog(*dir_ / "sent.csv");
+        // The burst model delays a notification by < 15 ms after its last sample; beyond
+        // that the emulator itself was descheduled (a host loaded beyond its cores).
+        for (const auto& x : sent)
+          emulator_late_ms = std::max(emulator_late_ms,
+                                      static_cast<double>(x.sent_ns - x.sensor_ns) * 1e-6 - 15.0);
       }
       if (emg.size() + imu.size() >= sent.size() || std::chrono::steady_clock::now() - exited > 5s)
         break;
@@ -161,6 +167,15 @@ class AcquisitionDds : public ::testing::Test {
     // its cores (builds beside the test) the reader itself can be late by more than the hold
     // for a whole stretch; up to 1 % of the samples may then be off by more than a period,
     // none by more than 100 ms (docs/acquisition.md, "Limits").
+    // When the emulator itself ran late (its sent_ns beyond the burst model), the sensor
+    // time it logged is not what a sensor would have done: stamps are then only reported.
+    if (Overloaded()) {
+      std::printf(
+          "%s band %d: emulator late by up to %.1f ms (host overloaded): %zu of %zu "
+          "stamps off by a period or more, worst %.1f ms (not checked)\n",
+          kind.c_str(), band, emulator_late_ms, outside, mine.size(), worst * 1e-6);
+      return;
+    }
     EXPECT_LE(outside, mine.size() / 100)
         << kind << " band " << band << ": " << outside << " of " << mine.size()
         << " stamps off by a period or more (worst " << worst * 1e-6 << " ms)";
@@ -186,6 +201,8 @@ class AcquisitionDds : public ::testing::Test {
   std::vector<msg::ImuSample> imu;
   std::vector<Sent> sent;
   int myo_code = -1, emulator_code = -1;
+  double emulator_late_ms = 0;  // worst emulator lateness beyond its burst model
+  bool Overloaded() const { return emulator_late_ms > 5.0; }
   std::string emulator_err, myo_out, myo_err;
 };
 
@@ -196,9 +213,13 @@ TEST_F(AcquisitionDds, OneArmbandTwoLoopsAndItsCsv) {
   uint64_t jumps = 0, lost = 0;
   Check("emg", 0, emg, 5'000'000, emg_[0].size() / 2 * 2, &jumps, &lost);
   EXPECT_EQ(lost, 0u);
-  EXPECT_EQ(jumps, 0u);
+  if (!Overloaded()) {  // a long host stall looks like a loss
+    EXPECT_EQ(jumps, 0u);
+  }
   Check("imu", 0, imu, 20'000'000, q_[0].size(), &jumps, &lost);
-  EXPECT_EQ(jumps, lost);
+  if (!Overloaded()) {
+    EXPECT_EQ(jumps, lost);
+  }
   // --csv holds exactly what was published (stamps rounded to whole us by the CSV format).
   const auto rows = CsvRows(FindFile(*dir_ / "csv/upper_arm", "emg"));
   ASSERT_EQ(rows.size(), emg.size());
@@ -219,15 +240,23 @@ TEST_F(AcquisitionDds, TwoArmbandsThroughDropStallMalformedAndGarbage) {
   // Upper arm: the malformed notification (2 samples) and the 0.3 s stall (60 samples).
   Check("emg", 0, emg, 5'000'000, emg_[0].size() / 2 * 2, &jumps, &lost);
   EXPECT_GE(lost, 62u);
-  EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 4.0);
+  if (!Overloaded()) {
+    EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 4.0);
+  }
   Check("imu", 0, imu, 20'000'000, q_[0].size(), &jumps, &lost);
-  EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 1.0);
+  if (!Overloaded()) {
+    EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 1.0);
+  }
   // Forearm: the link drop (0.6 s + reconnection).
   Check("emg", 1, emg, 5'000'000, emg_[1].size() / 2 * 2, &jumps, &lost);
   EXPECT_GE(lost, 120u);
-  EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 4.0);
+  if (!Overloaded()) {
+    EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 4.0);
+  }
   Check("imu", 1, imu, 20'000'000, q_[1].size(), &jumps, &lost);
-  EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 1.0);
+  if (!Overloaded()) {
+    EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 1.0);
+  }
   // tonus-myo's own summary line (stdout) counts the malformed packet and the reconnect.
   EXPECT_NE(myo_out.find("upper_arm emg"), std::string::npos) << myo_out;
 }

@@ -557,14 +557,15 @@ class Emulator {
 
   void Log(const char* kind, std::size_t band, uint64_t row, uint64_t loop, int64_t sensor_ns) {
     if (c_.sent_log.empty()) return;
-    log_ << kind << ',' << band << ',' << row << ',' << loop << ',' << sensor_ns << '\n';
+    log_ << kind << ',' << band << ',' << row << ',' << loop << ',' << sensor_ns << ','
+         << SystemNs() << '\n';
   }
   void WriteLog() {
     if (c_.sent_log.empty()) return;
     const std::string tmp = c_.sent_log + ".partial";
     {
       std::ofstream out(tmp, std::ios::trunc);
-      out << "kind,band,row,loop,sensor_ns\n" << log_.str();
+      out << "kind,band,row,loop,sensor_ns,sent_ns\n" << log_.str();
     }
     std::rename(tmp.c_str(), c_.sent_log.c_str());
   }

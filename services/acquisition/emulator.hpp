@@ -61,7 +61,8 @@ struct EmulatorConfig {
   std::string sent_log;          // CSV of every sample sent ("" = none)
 };
 
-// What the emulator did (also written to sent_log: kind,band,row,loop,sensor_ns per sample).
+// What the emulator did (also written to sent_log: kind,band,row,loop,sensor_ns,sent_ns per
+// sample; sent_ns = system time when its notification was written to the pty).
 struct EmulatorReport {
   uint64_t emg_sent[2] = {0, 0}, imu_sent[2] = {0, 0};
   uint64_t emg_lost[2] = {0, 0}, imu_lost[2] = {0, 0};

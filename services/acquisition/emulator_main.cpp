@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
                  "starts: drop@T+D, stall@T+D, malformed@T, garbage@T, silent, lowbattery");
   app.add_option("--seed", seed, "seed of the burst pattern (default 1)");
   app.add_option("--sent-log", config.sent_log,
-                 "write kind,band,row,loop,sensor_ns of every sample sent here (CSV)");
+                 "write kind,band,row,loop,sensor_ns,sent_ns of every sample sent here (CSV)");
   app.add_option("--wait-timeout", config.wait_timeout_s,
                  "exit 1 when no client started streaming within S seconds (default 60)")
       ->check(CLI::PositiveNumber);
