@@ -1,6 +1,9 @@
 # ctest dds_idl_typeros2_names: runs `fastddsgen -typeros2` on the source IDL (module tonus::msg)
 # and checks that the type name it registers equals the one of the DDS-level copy that the build
 # compiles (tonus::msg::dds_::Name_), for every message.
+# A directory of this run only: two ctest runs on one build directory must not share it.
+string(RANDOM LENGTH 10 _run)
+set(WORK "${WORK}-${_run}")
 file(REMOVE_RECURSE "${WORK}")
 file(MAKE_DIRECTORY "${WORK}")
 set(idls)
@@ -22,3 +25,4 @@ foreach(n ${NAMES})
   endif()
   message(STATUS "${n}: ${ours}")
 endforeach()
+file(REMOVE_RECURSE "${WORK}")

@@ -31,6 +31,35 @@ if(VALGRIND_EXECUTABLE)
   set_tests_properties(dds_transport_destroy_order_valgrind PROPERTIES LABELS unit TIMEOUT 300)
 endif()
 
+# The same, under AddressSanitizer: the transport's own sources and the test are compiled again
+# with -fsanitize=address (Fast DDS, fastcdr and the generated types stay uninstrumented), for
+# the Fast DDS and the in-memory transport; any ASan report fails the test (exit code 99).
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_FLAGS "-fsanitize=address")
+set(CMAKE_REQUIRED_LINK_OPTIONS "-fsanitize=address")
+check_cxx_source_compiles("int main() { return 0; }" TONUS_HAS_ASAN)
+unset(CMAKE_REQUIRED_FLAGS)
+unset(CMAKE_REQUIRED_LINK_OPTIONS)
+if(TONUS_HAS_ASAN)
+  add_executable(dds_transport_destroy_order_asan transport_test.cpp config.cpp transport.cpp
+                 cdr.cpp convert.cpp in_memory_transport.cpp fastdds_transport.cpp domain_lease.cpp)
+  target_compile_options(dds_transport_destroy_order_asan PRIVATE ${TONUS_WARNINGS}
+                         -fsanitize=address -fno-omit-frame-pointer -O1 -g)
+  target_link_options(dds_transport_destroy_order_asan PRIVATE -fsanitize=address)
+  target_include_directories(dds_transport_destroy_order_asan PRIVATE ${PROJECT_SOURCE_DIR}/common)
+  target_link_libraries(dds_transport_destroy_order_asan PRIVATE tonus_messages tonus_idl_fastdds
+                        fastrtps fastcdr Threads::Threads GTest::gtest GTest::gtest_main)
+  target_compile_definitions(dds_transport_destroy_order_asan PRIVATE
+    TONUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TONUS_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  set_target_properties(dds_transport_destroy_order_asan PROPERTIES
+                        RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_test(NAME dds_transport_destroy_order_asan
+    COMMAND dds_transport_destroy_order_asan --gtest_filter=*EndpointsMayOutliveTransport*)
+  # Leaks are not the question (Fast DDS keeps process-wide singletons); invalid accesses are.
+  set_tests_properties(dds_transport_destroy_order_asan PROPERTIES LABELS unit TIMEOUT 120
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:exitcode=99")
+endif()
+
 # Every test that touches DDS runs on domain ids leased for it alone (dds/domain_lease.hpp):
 # command-line tests through the wrapper dds_with_domain (it replaces @DOMAIN@ / @DOMAIN+k@ in
 # the arguments, exports TONUS_DOMAIN_ID and a private TMPDIR it removes on success), C++ tests
@@ -75,8 +104,16 @@ add_test(NAME dds_replay_lossless
              --profile tonus_replay_lossless --queue 64 --backpressure --consume-us 20 --
     ${_peer} --role pub --domain @DOMAIN@ --profiles ${_profiles} --count 20000 --period-ms 0
              --profile tonus_replay_lossless)
+# Two copies of a multi-process test at once, each on its own leased domain: both must pass
+# (what two ctest runs on one host need). With one fixed domain for both, each subscriber gets
+# the other copy's samples too and fails.
+add_test(NAME dds_two_copies_at_once
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_twice_at_once.sh ${_wd} 1 ${_driver}
+    ${_peer} --role sub --domain @DOMAIN@ --profiles ${_profiles} --count 200 --
+    ${_peer} --role pub --domain @DOMAIN@ --profiles ${_profiles} --count 200 --period-ms 2)
 set_tests_properties(dds_two_process_shm dds_two_process_udp_localhost
-  dds_deadline_and_liveliness_lost dds_replay_lossless PROPERTIES LABELS integration TIMEOUT 60)
+  dds_deadline_and_liveliness_lost dds_replay_lossless dds_two_copies_at_once
+  PROPERTIES LABELS integration TIMEOUT 60)
 
 # Cross-vendor: Fast DDS publisher -> Cyclone DDS C subscriber (idlc types) over UDPv4 loopback.
 # (idl/ builds tonus_idl_cyclone under the same condition; it is configured after common/.)

@@ -75,6 +75,6 @@ bool DeserializeImpl(const uint8_t* data, std::size_t size, Msg* out, std::strin
   bool Deserialize(const uint8_t* data, std::size_t size, msg::T* out, std::string* why) {     \
     return DeserializeImpl(data, size, out, why);                                              \
   }
-TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DEFINE_CDR)
+TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_DDS_DEFINE_CDR)
 
 }  // namespace tonus::dds

@@ -25,7 +25,7 @@ std::size_t MaxSerializedSize();
   std::size_t SerializeInto(const msg::T& m, uint8_t* buffer, std::size_t capacity) noexcept; \
   /* Reads a complete sample (header included); false with a reason on malformed data. */     \
   bool Deserialize(const uint8_t* data, std::size_t size, msg::T* out, std::string* why);
-TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DECLARE_CDR)
+TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_DDS_DECLARE_CDR)
 #undef TONUS_DDS_DECLARE_CDR
 
 // Allocating convenience for tools and tests.

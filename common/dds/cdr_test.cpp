@@ -39,7 +39,7 @@ void ExpectRoundTrip(std::mt19937_64& rng) {
 TEST(Cdr, RoundTripEveryMessage) {
   std::mt19937_64 rng(12345);
 #define TONUS_RT(T) ExpectRoundTrip<msg::T>(rng);
-  TONUS_MSG_FOR_EACH_TYPE(TONUS_RT)
+  TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_RT)
 #undef TONUS_RT
 }
 
@@ -63,6 +63,35 @@ TEST(Cdr, EveryStiffnessFieldReachesTheWire) {
   EXPECT_TRUE(differs([](auto& m) { m.method = 1; }));
   EXPECT_TRUE(differs([](auto& m) { m.valid = true; }));
   EXPECT_TRUE(differs([](auto& m) { m.degraded = true; }));
+}
+
+// The status type's layout, by hand from idl/ProcessStatus.idl: two int64 (0..15), string<31>
+// "ab" as length 3 + 'a' 'b' NUL (16..22), pid uint32 at 24, seq at 28, uptime double at 32,
+// exiting at 40, exit_code int32 at 44, eight uint64 counters at 48..111, four int64 node counts
+// at 112..143: 144 bytes after the 4-byte header.
+TEST(Cdr, GoldenLayoutProcessStatus) {
+  msg::ProcessStatus m;
+  m.process.Set("ab");
+  m.pid = 0x01020304;
+  m.exit_code = 3;
+  m.published = 0x1122334455667788ULL;
+  m.failures = -2;
+  const std::vector<uint8_t> b = Serialize(m);
+  ASSERT_EQ(b.size(), 4u + 144u);
+  auto at = [&](std::size_t offset) { return b[4 + offset]; };
+  EXPECT_EQ(at(16), 3);  // string length with the NUL
+  EXPECT_EQ(at(20), 'a');
+  EXPECT_EQ(at(22), 0);
+  EXPECT_EQ(at(24), 0x04);  // pid, little endian
+  EXPECT_EQ(at(27), 0x01);
+  EXPECT_EQ(at(44), 3);     // exit_code
+  EXPECT_EQ(at(48), 0x88);  // published
+  EXPECT_EQ(at(55), 0x11);
+  EXPECT_EQ(at(136), 0xFE);  // failures = -2
+  EXPECT_EQ(at(143), 0xFF);
+  EXPECT_EQ(std::string(msg::MessageTraits<msg::ProcessStatus>::kDdsType),
+            "tonus::msg::dds_::ProcessStatus_");
+  EXPECT_EQ(std::string(msg::MessageTraits<msg::ProcessStatus>::kTopic), "rt/tonus/status");
 }
 
 // XCDR1, little endian, encapsulation 0x0001; alignment relative to the end of the 4-byte

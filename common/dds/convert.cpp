@@ -20,16 +20,26 @@ namespace tonus::dds {
   F(k) F(has_6x6) F(k6) F(c) F(p) F(manipulability) F(method) F(valid) F(degraded)
 #define TONUS_FIELDS_ArmImpedance(F, S) \
   F(stamp_ns) F(source_stamp_ns) F(m) F(d) F(k) F(level) F(extrapolated) F(valid)
-#define TONUS_FIELDS_AdmittanceCommand(F, S)                                                  \
-  F(stamp_ns)                                                                                 \
-  F(source_stamp_ns)                                                                          \
-  F(m_d) F(d_d) F(k_d) F(mode) S(reason) F(stability_margin) F(passivity_margin) F(m_d_robot) \
+#define TONUS_FIELDS_AdmittanceCommand(F, S)                                           \
+  F(stamp_ns)                                                                          \
+  F(source_stamp_ns)                                                                   \
+  F(m_d)                                                                               \
+  F(d_d) F(k_d) F(mode) S(reason) F(stability_margin) F(passivity_margin) F(m_d_robot) \
       F(d_d_robot) F(k_d_robot)
-#define TONUS_FIELDS_Calibration(F, S)                                                    \
-  F(stamp_ns)                                                                             \
-  F(source_stamp_ns)                                                                      \
-  F(upper_arm_length) F(forearm_length) F(hand_length) F(upper_arm_mass) F(upper_arm_com) \
-      F(forearm_mass) F(forearm_com) F(kbar_j) F(c1) F(c2) F(p0) F(version) S(label)
+#define TONUS_FIELDS_Calibration(F, S)                                                \
+  F(stamp_ns)                                                                         \
+  F(source_stamp_ns)                                                                  \
+  F(upper_arm_length)                                                                 \
+  F(forearm_length) F(hand_length) F(upper_arm_mass) F(upper_arm_com) F(forearm_mass) \
+      F(forearm_com) F(kbar_j) F(c1) F(c2) F(p0) F(version) S(label)
+
+#define TONUS_FIELDS_ProcessStatus(F, S)                                                       \
+  F(stamp_ns)                                                                                  \
+  F(source_stamp_ns)                                                                           \
+  S(process)                                                                                   \
+  F(pid) F(seq) F(uptime_s) F(exiting) F(exit_code) F(published) F(publish_failed) F(received) \
+      F(dropped) F(sample_lost) F(unmatched) F(listener_errors) F(events_dropped) F(inputs)    \
+          F(outputs) F(invalid) F(failures)
 
 #define TONUS_TO_F(f) out->f() = in.f;
 #define TONUS_TO_S(f) out->f() = in.f.data.data();
@@ -43,6 +53,6 @@ namespace tonus::dds {
   void FromDds(const msg::dds_::T##_& in, msg::T* out) noexcept { \
     TONUS_FIELDS_##T(TONUS_FROM_F, TONUS_FROM_S)                  \
   }
-TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DEFINE_CONVERT)
+TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_DDS_DEFINE_CONVERT)
 
 }  // namespace tonus::dds

@@ -10,6 +10,7 @@
 #include "Coactivation_.h"
 #include "EmgSample_.h"
 #include "ImuSample_.h"
+#include "ProcessStatus_.h"
 #include "RobotState_.h"
 #include "messages/messages.hpp"
 
@@ -22,13 +23,13 @@ struct DdsTypeOf;
   struct DdsTypeOf<msg::T> {      \
     using type = msg::dds_::T##_; \
   };
-TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_TYPE_OF)
+TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_DDS_TYPE_OF)
 #undef TONUS_DDS_TYPE_OF
 
 #define TONUS_DDS_DECLARE_CONVERT(T)                           \
   void ToDds(const msg::T& in, msg::dds_::T##_* out) noexcept; \
   void FromDds(const msg::dds_::T##_& in, msg::T* out) noexcept;
-TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DECLARE_CONVERT)
+TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_DDS_DECLARE_CONVERT)
 #undef TONUS_DDS_DECLARE_CONVERT
 
 }  // namespace tonus::dds

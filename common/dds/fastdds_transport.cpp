@@ -33,6 +33,7 @@
 #include "Coactivation_PubSubTypes.h"
 #include "EmgSample_PubSubTypes.h"
 #include "ImuSample_PubSubTypes.h"
+#include "ProcessStatus_PubSubTypes.h"
 #include "RobotState_PubSubTypes.h"
 #include "dds/convert.hpp"
 
@@ -53,7 +54,7 @@ struct PubSubTypeOf;
   struct PubSubTypeOf<msg::T> {             \
     using type = msg::dds_::T##_PubSubType; \
   };
-TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_PUBSUB_OF)
+TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_DDS_PUBSUB_OF)
 #undef TONUS_DDS_PUBSUB_OF
 
 // XML files are loaded once per process (loading twice reports duplicated profiles).
@@ -124,7 +125,7 @@ class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListe
 
  public:
   FastPublisher(std::shared_ptr<FastDdsTransport::Impl> impl, const EndpointOptions& o)
-      : Publisher<Msg>(o.topic, o.profile, impl->state), impl_(std::move(impl)) {
+      : Publisher<Msg>(o.topic, o.profile, impl->state, o.counted), impl_(std::move(impl)) {
     fdds::TypeSupport type(new typename PubSubTypeOf<Msg>::type());
     fdds::Topic* topic = impl_->GetTopic(o.topic, type);
     fdds::DataWriterQos qos;
@@ -196,7 +197,7 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
 
  public:
   FastSubscriber(std::shared_ptr<FastDdsTransport::Impl> impl, const EndpointOptions& o)
-      : Subscriber<Msg>(o.topic, o.profile, o.queue_capacity, o.overflow, impl->state),
+      : Subscriber<Msg>(o.topic, o.profile, o.queue_capacity, o.overflow, impl->state, o.counted),
         impl_(std::move(impl)),
         overflow_(o.overflow) {
     fdds::TypeSupport type(new typename PubSubTypeOf<Msg>::type());
@@ -364,6 +365,6 @@ const DdsConfig& FastDdsTransport::config() const { return impl_->config; }
       const msg::T*, const EndpointOptions& o) {                            \
     return std::make_unique<FastSubscriber<msg::T>>(impl_, o);              \
   }
-TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DEFINE_FAST_FACTORY)
+TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_DDS_DEFINE_FAST_FACTORY)
 
 }  // namespace tonus::dds

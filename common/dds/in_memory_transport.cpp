@@ -34,7 +34,7 @@ template <class Msg>
 class MemSubscriber final : public Subscriber<Msg> {
  public:
   MemSubscriber(std::shared_ptr<InMemoryTransport::Registry> reg, const EndpointOptions& o)
-      : Subscriber<Msg>(o.topic, o.profile, o.queue_capacity, o.overflow, reg->state),
+      : Subscriber<Msg>(o.topic, o.profile, o.queue_capacity, o.overflow, reg->state, o.counted),
         reg_(std::move(reg)) {
     std::lock_guard<std::mutex> lock(reg_->mutex);
     reg_->entries.push_back(
@@ -85,7 +85,7 @@ template <class Msg>
 class MemPublisher final : public Publisher<Msg> {
  public:
   MemPublisher(std::shared_ptr<InMemoryTransport::Registry> reg, const EndpointOptions& o)
-      : Publisher<Msg>(o.topic, o.profile, reg->state), reg_(std::move(reg)) {}
+      : Publisher<Msg>(o.topic, o.profile, reg->state, o.counted), reg_(std::move(reg)) {}
   int32_t matched() const override {
     return reg_->Count(this->topic(), msg::MessageTraits<Msg>::kDdsType);
   }
@@ -136,6 +136,6 @@ void InMemoryTransport::InjectStatus(std::string_view topic, StatusKind kind) {
       const msg::T*, const EndpointOptions& o) {                             \
     return std::make_unique<MemSubscriber<msg::T>>(registry_, o);            \
   }
-TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DEFINE_MEM_FACTORY)
+TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_DDS_DEFINE_MEM_FACTORY)
 
 }  // namespace tonus::dds

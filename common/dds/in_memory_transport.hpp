@@ -28,7 +28,7 @@ class InMemoryTransport final : public Transport {
       override;                                                                                 \
   std::unique_ptr<Subscriber<msg::T>> DoCreateSubscriber(const msg::T*, const EndpointOptions&) \
       override;
-  TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_OVERRIDE_FACTORY)
+  TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_DDS_OVERRIDE_FACTORY)
 #undef TONUS_DDS_OVERRIDE_FACTORY
 
  private:

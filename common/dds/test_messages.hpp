@@ -138,6 +138,21 @@ inline void Randomize(msg::Calibration* m, std::mt19937_64& r) {
   Text(&m->label, r);
 }
 
+inline void Randomize(msg::ProcessStatus* m, std::mt19937_64& r) {
+  m->stamp_ns = I64(r);
+  m->source_stamp_ns = I64(r);
+  Text(&m->process, r);
+  m->pid = static_cast<uint32_t>(r());
+  m->seq = static_cast<uint32_t>(r());
+  m->uptime_s = D(r);
+  m->exiting = true;
+  m->exit_code = static_cast<int32_t>(r() % 4);
+  for (uint64_t* c : {&m->published, &m->publish_failed, &m->received, &m->dropped, &m->sample_lost,
+                      &m->unmatched, &m->listener_errors, &m->events_dropped})
+    *c = r();
+  for (int64_t* c : {&m->inputs, &m->outputs, &m->invalid, &m->failures}) *c = I64(r);
+}
+
 // Sample i (0-based) of the multi-process tests. dds_cyclone_sub.c has the same formula in C.
 inline msg::ArmStiffness StiffnessSample(int i) {
   msg::ArmStiffness m;

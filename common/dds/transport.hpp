@@ -35,6 +35,7 @@ inline constexpr char kProfileEstimate[] = "tonus_estimate";
 inline constexpr char kProfileCommand[] = "tonus_command";
 inline constexpr char kProfileCalibration[] = "tonus_calibration";
 inline constexpr char kProfileReplayLossless[] = "tonus_replay_lossless";
+inline constexpr char kProfileStatus[] = "tonus_status";
 inline constexpr char kParticipantShm[] = "tonus_participant_shm";
 inline constexpr char kParticipantUdp[] = "tonus_participant_udp";
 inline constexpr char kParticipantUdpLocalhost[] = "tonus_participant_udp_localhost";
@@ -78,6 +79,10 @@ constexpr const char* DefaultProfile<msg::AdmittanceCommand>() {
 template <>
 constexpr const char* DefaultProfile<msg::Calibration>() {
   return kProfileCalibration;
+}
+template <>
+constexpr const char* DefaultProfile<msg::ProcessStatus>() {
+  return kProfileStatus;
 }
 
 // Middleware status changes surfaced to the worker (the retuner's fail-safe needs the first two).
@@ -180,6 +185,9 @@ struct EndpointOptions {
   std::string profile;                        // QoS profile name; empty = DefaultProfile<Msg>()
   std::size_t queue_capacity = 256;           // subscriber queue, samples
   Overflow overflow = Overflow::kDropOldest;  // what a full subscriber queue drops
+  // false: the endpoint's samples stay out of the transport's totals (TransportCounters). For
+  // the status topic, which reports those totals: its own traffic would change what it reports.
+  bool counted = true;
 };
 
 // Serialization tap shared by publishers and subscribers when a Recorder is set.
@@ -202,7 +210,8 @@ class Publisher {
   // history stayed full for the profile's max_blocking_time). Never throws.
   bool Publish(const Msg& m) noexcept {
     const bool ok = DoPublish(m);
-    (ok ? state_->published : state_->publish_failed).fetch_add(1, std::memory_order_relaxed);
+    if (counted_)
+      (ok ? state_->published : state_->publish_failed).fetch_add(1, std::memory_order_relaxed);
     (ok ? published_ : failed_).fetch_add(1, std::memory_order_relaxed);
     if (ok) {
       if (Recorder* r = recorder_.load(std::memory_order_acquire); r != nullptr)
@@ -223,8 +232,12 @@ class Publisher {
   uint64_t failed() const { return failed_.load(std::memory_order_relaxed); }  // refused
 
  protected:
-  Publisher(std::string topic, std::string profile, std::shared_ptr<TransportState> state)
-      : topic_(std::move(topic)), profile_(std::move(profile)), state_(std::move(state)) {}
+  Publisher(std::string topic, std::string profile, std::shared_ptr<TransportState> state,
+            bool counted = true)
+      : topic_(std::move(topic)),
+        profile_(std::move(profile)),
+        state_(std::move(state)),
+        counted_(counted) {}
   virtual bool DoPublish(const Msg& m) noexcept = 0;
 
  private:
@@ -232,6 +245,7 @@ class Publisher {
   std::shared_ptr<TransportState> state_;
   std::atomic<uint64_t> published_{0}, failed_{0};
   std::atomic<Recorder*> recorder_{nullptr};
+  const bool counted_;  // EndpointOptions::counted
   RecordTap tap_;
 };
 
@@ -282,15 +296,17 @@ class Subscriber {
 
  protected:
   Subscriber(std::string topic, std::string profile, std::size_t capacity, Overflow overflow,
-             std::shared_ptr<TransportState> state)
+             std::shared_ptr<TransportState> state, bool counted = true)
       : topic_(std::move(topic)),
         profile_(std::move(profile)),
         state_(std::move(state)),
-        queue_(capacity, overflow, &state_->activity()) {}
+        queue_(capacity, overflow, &state_->activity()),
+        counted_(counted) {}
   // Called by implementations on a middleware thread: copies, never blocks, never throws.
   // Returns false when the queue dropped a sample.
   bool Deliver(const Msg& m) noexcept {
     const bool kept_all = queue_.Push(m);
+    if (!counted_) return kept_all;
     if (!kept_all) state_->dropped.fetch_add(1, std::memory_order_relaxed);
     if (kept_all || queue_.overflow() == Overflow::kDropOldest)  // the new one was queued
       state_->received.fetch_add(1, std::memory_order_relaxed);
@@ -317,6 +333,7 @@ class Subscriber {
   std::shared_ptr<TransportState> state_;  // declared before queue_: outlives it
   BoundedQueue<Msg> queue_;
   std::atomic<Recorder*> recorder_{nullptr};
+  const bool counted_;  // EndpointOptions::counted
   RecordTap tap_;
 };
 
@@ -369,7 +386,7 @@ class Transport {
                                                                const EndpointOptions&) = 0; \
   virtual std::unique_ptr<Subscriber<msg::T>> DoCreateSubscriber(const msg::T*,             \
                                                                  const EndpointOptions&) = 0;
-  TONUS_MSG_FOR_EACH_TYPE(TONUS_DDS_DECLARE_FACTORY)
+  TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_DDS_DECLARE_FACTORY)
 #undef TONUS_DDS_DECLARE_FACTORY
 
  private:

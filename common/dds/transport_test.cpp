@@ -222,6 +222,28 @@ TEST(InMemoryTransport, EndpointsMayOutliveTransport) {
   sub.reset();
 }
 
+// The status topic's endpoints (EndpointOptions::counted = false) stay out of the totals they
+// report; every other endpoint is counted.
+TEST(InMemoryTransport, UncountedEndpointsStayOutOfTheTotals) {
+  InMemoryTransport t;
+  EndpointOptions quiet;
+  quiet.counted = false;
+  auto status_sub = t.CreateSubscriber<msg::ProcessStatus>(quiet);
+  auto status_pub = t.CreatePublisher<msg::ProcessStatus>(quiet);
+  auto data_sub = t.CreateSubscriber<msg::Coactivation>();
+  auto data_pub = t.CreatePublisher<msg::Coactivation>();
+  msg::ProcessStatus s;
+  s.process.Set("unit");
+  ASSERT_TRUE(status_pub->Publish(s));
+  ASSERT_TRUE(data_pub->Publish(msg::Coactivation{}));
+  msg::ProcessStatus got;
+  ASSERT_TRUE(status_sub->Take(&got));
+  EXPECT_EQ(got.process.Str(), "unit");
+  EXPECT_EQ(status_pub->published(), 1u);  // the endpoint's own count still moves
+  EXPECT_EQ(t.counters().published, 1u);   // only the Coactivation
+  EXPECT_EQ(t.counters().received, 1u);
+}
+
 TEST(InMemoryTransport, CountersTotalEveryEndpoint) {
   InMemoryTransport t;
   EndpointOptions small;
@@ -302,7 +324,7 @@ TEST(FastDdsTransport, EveryProfileAndTypeInOneProcess) {
   FastDdsTransport t(c);
   std::mt19937_64 rng(12345);
 #define TONUS_LIVE(T) ExpectLiveRoundTrip<msg::T>(t, rng, DefaultProfile<msg::T>());
-  TONUS_MSG_FOR_EACH_TYPE(TONUS_LIVE)
+  TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_LIVE)
 #undef TONUS_LIVE
   ExpectLiveRoundTrip<msg::ArmStiffness>(t, rng, kProfileReplayLossless);
 }

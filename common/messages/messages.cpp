@@ -53,6 +53,17 @@ bool operator==(const Calibration& a, const Calibration& b) {
          a.p0 == b.p0 && a.version == b.version && a.label == b.label;
 }
 
+bool operator==(const ProcessStatus& a, const ProcessStatus& b) {
+  return a.stamp_ns == b.stamp_ns && a.source_stamp_ns == b.source_stamp_ns &&
+         a.process == b.process && a.pid == b.pid && a.seq == b.seq && a.uptime_s == b.uptime_s &&
+         a.exiting == b.exiting && a.exit_code == b.exit_code && a.published == b.published &&
+         a.publish_failed == b.publish_failed && a.received == b.received &&
+         a.dropped == b.dropped && a.sample_lost == b.sample_lost && a.unmatched == b.unmatched &&
+         a.listener_errors == b.listener_errors && a.events_dropped == b.events_dropped &&
+         a.inputs == b.inputs && a.outputs == b.outputs && a.invalid == b.invalid &&
+         a.failures == b.failures;
+}
+
 std::string PostureFlagNames(uint32_t flags) {
   static constexpr struct {
     uint32_t bit;

@@ -210,7 +210,34 @@ struct Calibration {
   BoundedString<127> label;         // human-readable origin, e.g. "thesis table 4.1, 2026-12-13"
 };
 
-// Every message type, in one list (used to instantiate per-type code).
+// rt/tonus/status — what one process reports about itself at 1 Hz and once on exit
+// (services/common/status.hpp). Diagnostics, not data: replay and record ignore it.
+struct ProcessStatus {
+  int64_t stamp_ns = 0;         // ns since the Unix epoch (system clock) when the counts were taken
+  int64_t source_stamp_ns = 0;  // ns, = stamp_ns
+  BoundedString<31> process;    // process name, e.g. "stiffness", "replay", "monitor"
+  uint32_t pid = 0;             // operating-system process id
+  uint32_t seq = 0;             // status counter of this process, 0 first
+  double uptime_s = 0.0;        // s since the process made its transport
+  bool exiting = false;         // the last status, sent once on exit
+  int32_t exit_code = -1;       // exit code when exiting, else -1
+  // Transport totals (dds::TransportCounters), cumulative; the status topic itself not counted.
+  uint64_t published = 0;
+  uint64_t publish_failed = 0;
+  uint64_t received = 0;
+  uint64_t dropped = 0;
+  uint64_t sample_lost = 0;
+  uint64_t unmatched = 0;
+  uint64_t listener_errors = 0;
+  uint64_t events_dropped = 0;
+  // Node-level counts (service::NodeCounts), cumulative; -1 = not reported by this process.
+  int64_t inputs = -1;    // input samples processed
+  int64_t outputs = -1;   // samples published
+  int64_t invalid = -1;   // outputs flagged invalid
+  int64_t failures = -1;  // failed publishes (incl. writes blocked past max_blocking_time), ...
+};
+
+// Every data message type, in one list (used to instantiate per-type code: replay, record).
 #define TONUS_MSG_FOR_EACH_TYPE(X) \
   X(EmgSample)                     \
   X(ImuSample)                     \
@@ -222,17 +249,22 @@ struct Calibration {
   X(AdmittanceCommand)             \
   X(Calibration)
 
+// Every type on the wire: the data types and the diagnostics (transports, CDR, conversion).
+#define TONUS_MSG_FOR_EACH_WIRE_TYPE(X) \
+  TONUS_MSG_FOR_EACH_TYPE(X)            \
+  X(ProcessStatus)
+
 #define TONUS_MSG_CHECK_TRIVIAL(T)                                   \
   static_assert(std::is_trivially_copyable_v<T>, #T " must be POD"); \
   static_assert(std::is_standard_layout_v<T>, #T " must be standard layout");
-TONUS_MSG_FOR_EACH_TYPE(TONUS_MSG_CHECK_TRIVIAL)
+TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_MSG_CHECK_TRIVIAL)
 #undef TONUS_MSG_CHECK_TRIVIAL
 
 // Field-wise equality (exact, NaN != NaN as for doubles). Declared for every type.
 #define TONUS_MSG_DECLARE_EQ(T)            \
   bool operator==(const T& a, const T& b); \
   inline bool operator!=(const T& a, const T& b) { return !(a == b); }
-TONUS_MSG_FOR_EACH_TYPE(TONUS_MSG_DECLARE_EQ)
+TONUS_MSG_FOR_EACH_WIRE_TYPE(TONUS_MSG_DECLARE_EQ)
 #undef TONUS_MSG_DECLARE_EQ
 
 // Names of the bits set in a PostureFlag mask, comma-separated, e.g. "stale_upper_imu,nan".

@@ -20,6 +20,7 @@ inline constexpr char kTopicStiffness[] = "rt/tonus/arm/stiffness";
 inline constexpr char kTopicImpedance[] = "rt/tonus/arm/impedance";
 inline constexpr char kTopicAdmittance[] = "rt/tonus/controller/admittance";
 inline constexpr char kTopicCalibration[] = "rt/tonus/calibration";
+inline constexpr char kTopicStatus[] = "rt/tonus/status";
 
 // Compile-time facts about one message type: its default topic and its type names.
 template <class Msg>
@@ -42,9 +43,11 @@ TONUS_MSG_TRAITS(ArmStiffness, kTopicStiffness)
 TONUS_MSG_TRAITS(ArmImpedance, kTopicImpedance)
 TONUS_MSG_TRAITS(AdmittanceCommand, kTopicAdmittance)
 TONUS_MSG_TRAITS(Calibration, kTopicCalibration)
+TONUS_MSG_TRAITS(ProcessStatus, kTopicStatus)
 #undef TONUS_MSG_TRAITS
 
-// All topics, in data-flow order (for recorders and tools that list them).
+// All data topics, in data-flow order (for recorders and tools that list them; the status topic
+// rt/tonus/status is diagnostics and not among them).
 struct TopicInfo {
   std::string_view topic;
   std::string_view dds_type;

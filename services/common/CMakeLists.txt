@@ -1,8 +1,8 @@
 # Scaffolding shared by every service main (flags, DDS config, logging, signals).
-add_library(tonus_service STATIC service.cpp)
+add_library(tonus_service STATIC service.cpp status.cpp)
 target_include_directories(tonus_service PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/common)
 target_compile_options(tonus_service PRIVATE ${TONUS_WARNINGS})
-target_link_libraries(tonus_service PUBLIC tonus_dds tonus_config tonus_core CLI11::CLI11 spdlog::spdlog)
+target_link_libraries(tonus_service PUBLIC tonus_dds tonus_config tonus_core CLI11::CLI11 spdlog::spdlog Threads::Threads)
 
 # tonus_service_executable(NAME <name> SOURCES ... DEPS ...): build/bin/tonus-<name>.
 function(tonus_service_executable)

@@ -67,11 +67,19 @@ std::unique_ptr<dds::Transport> ServiceContext::MakeTransport() const {
                config.participant_profile, config.profiles_xml);
   auto transport = std::make_unique<dds::FastDdsTransport>(config);
   transports_->push_back(transport->state());
+  if (!*status_)
+    *status_ = std::make_unique<StatusReporter>(name_, *transport, *transports_, node_counts_);
   return transport;
 }
 
 bool ReportTransportCounters(const ServiceContext& ctx) {
   bool clean = true;
+  if (ctx.node_counts().reported()) {
+    msg::ProcessStatus s;
+    ctx.node_counts().CopyTo(&s);
+    spdlog::info("node: inputs {}, outputs {} ({} invalid), failures {}", s.inputs, s.outputs,
+                 s.invalid, s.failures);
+  }
   for (const auto& state : ctx.transports()) {
     const dds::TransportCounters c = state->counters();
     const bool lost = c.publish_failed > 0 || c.dropped > 0 || c.listener_errors > 0;
@@ -171,9 +179,19 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
   }
   InstallSignalHandlers();
   const ServiceContext context(name, flags, ShutdownFlag(&g_shutdown));
+  // The last status carries the counts printed here (the node and its endpoints are gone: the
+  // counts no longer move), with the exit code.
+  auto final_status = [&context](int code) {
+    StatusReporter* status = context.status();
+    if (status == nullptr) return;
+    if (!status->PublishFinal(status->Snapshot(), code))
+      spdlog::debug("status: the last status was not acknowledged by every reader within 1 s");
+  };
   try {
     int code = run(context);
+    if (StatusReporter* status = context.status()) status->Stop();
     if (!ReportTransportCounters(context) && code == 0) code = 3;
+    final_status(code);
     spdlog::info("stopped (exit {})", code);
     return code;
   } catch (const std::exception& e) {
@@ -183,6 +201,10 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
     if (file_sink) {
       file_sink->log(spdlog::details::log_msg(name, spdlog::level::err, e.what()));
       file_sink->flush();
+    }
+    try {
+      final_status(1);
+    } catch (const std::exception&) {
     }
     return 1;
   }

@@ -31,6 +31,7 @@
 #include "config/yaml_config.hpp"
 #include "dds/config.hpp"
 #include "dds/transport.hpp"
+#include "services/common/status.hpp"
 
 namespace tonus::service {
 
@@ -46,14 +47,14 @@ class ShutdownFlag {
 };
 
 struct ServiceFlags {
-  std::string config_path;          // --config: the service's YAML (optional: defaults)
-  int domain_id = -1;               // --domain: overrides config/env; -1 = keep
-  std::string profiles_xml;         // --profiles: Fast DDS QoS profiles XML
-  std::string participant_profile;  // --participant-profile (default tonus_participant_shm)
+  std::string config_path;            // --config: the service's YAML (optional: defaults)
+  int domain_id = -1;                 // --domain: overrides config/env; -1 = keep
+  std::string profiles_xml;           // --profiles: Fast DDS QoS profiles XML
+  std::string participant_profile;    // --participant-profile (default tonus_participant_shm)
   std::string transport = "profile";  // --transport profile|shm|udp|both
   std::string log_level = "info";     // --log-level
   std::string log_file;               // --log-file (default: stderr only)
-  bool lossless = false;  // --lossless: every endpoint on tonus_replay_lossless with
+  bool lossless = false;              // --lossless: every endpoint on tonus_replay_lossless with
                           // backpressure, for as-fast-as-possible replay without loss (spec §3)
 };
 
@@ -70,7 +71,12 @@ class ServiceContext {
   dds::DdsConfig MakeDdsConfig() const;
   // A live Fast DDS transport from MakeDdsConfig(). Throws naming domain, profile and file.
   // RunService prints its counters (published/failed/received/dropped/...) when run() returns.
+  // The first one also carries the process' status topic (status.hpp): 1 Hz and on exit.
   std::unique_ptr<dds::Transport> MakeTransport() const;
+  // Node-level counts for the status topic and the exit line: a node calls Set() as it works
+  // (cheap: four relaxed stores). Stay "not reported" (-1) when nobody sets them.
+  NodeCounts& node_counts() const { return *node_counts_; }
+  StatusReporter* status() const { return status_->get(); }
   // State of the transports made so far (their counters outlive them).
   const std::vector<std::shared_ptr<dds::TransportState>>& transports() const {
     return *transports_;
@@ -94,6 +100,9 @@ class ServiceContext {
   ShutdownFlag shutdown_;
   std::shared_ptr<std::vector<std::shared_ptr<dds::TransportState>>> transports_ =
       std::make_shared<std::vector<std::shared_ptr<dds::TransportState>>>();
+  std::shared_ptr<NodeCounts> node_counts_ = std::make_shared<NodeCounts>();
+  std::shared_ptr<std::unique_ptr<StatusReporter>> status_ =
+      std::make_shared<std::unique_ptr<StatusReporter>>();
 };
 
 // "dds: published N (failed F), received ..." of every transport ctx made; under --lossless

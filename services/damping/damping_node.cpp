@@ -79,8 +79,8 @@ std::size_t DampingNode::ProcessPending() {
       std::string why;
       if (a.IsValid(&why)) {
         arm_ = a;
-        spdlog::info("arm lengths from calibration version {}: l_u {} l_l {} l_h {} m",
-                     c.version, a.upper_arm_length, a.forearm_length, a.hand_length);
+        spdlog::info("arm lengths from calibration version {}: l_u {} l_l {} l_h {} m", c.version,
+                     a.upper_arm_length, a.forearm_length, a.hand_length);
       } else {
         spdlog::error("calibration version {} ignored for the arm: {}", c.version, why);
       }
@@ -178,17 +178,27 @@ void DampingNode::Emit(const msg::ArmStiffness& s) {
   }
 }
 
-int DampingNode::Run(service::ShutdownFlag shutdown) {
+int DampingNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* counts) {
+  const auto report = [&] {
+    if (counts != nullptr)
+      counts->Set(counters_.stiffness, counters_.published, counters_.published_invalid,
+                  counters_.publish_failures);
+  };
   while (!shutdown.requested()) {
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
     service::LogStatusEvents(transport_, "damping");
     ProcessPending();
+    report();
   }
   Release(true);
+  report();
   publisher_->WaitForAcknowledgments(std::chrono::milliseconds(500));
-  spdlog::info("stiffness {}, published {} ({} invalid, {} extrapolated), timed-out pairs {}",
-               counters_.stiffness, counters_.published, counters_.published_invalid,
-               counters_.extrapolated, counters_.timed_out_pairs);
+  // Failures: writes DDS refused (under --lossless, blocked past max_blocking_time): LOST.
+  spdlog::log(counters_.publish_failures > 0 ? spdlog::level::warn : spdlog::level::info,
+              "stiffness {}, published {} ({} invalid, {} extrapolated), publish failures {}, "
+              "timed-out pairs {}",
+              counters_.stiffness, counters_.published, counters_.published_invalid,
+              counters_.extrapolated, counters_.publish_failures, counters_.timed_out_pairs);
   return 0;
 }
 

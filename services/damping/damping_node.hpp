@@ -30,7 +30,7 @@ struct DampingNodeConfig {
   double max_hold_s = 0.2;
   double max_coactivation_age_s = 0.1;  // s, older paired coactivation -> impedance invalid
   int pending_capacity = 64;
-  int posture_ring = 1024;      // 50 Hz: 20 s (a lossless replay can run postures ~5 s ahead)
+  int posture_ring = 1024;       // 50 Hz: 20 s (a lossless replay can run postures ~5 s ahead)
   int coactivation_ring = 4096;  // 200 Hz: 20 s (the post-MVC burst of a lossless replay)
   bool IsValid(std::string* why) const;
 };
@@ -40,7 +40,7 @@ struct DampingNodeCounters {
   uint64_t published = 0;
   uint64_t published_invalid = 0;
   uint64_t extrapolated = 0;
-  uint64_t no_posture = 0;       // no posture with the stiffness' stamp (nearest older used)
+  uint64_t no_posture = 0;  // no posture with the stiffness' stamp (nearest older used)
   uint64_t timed_out_pairs = 0;
   uint64_t publish_failures = 0;
 };
@@ -51,7 +51,8 @@ class DampingNode {
   DampingNode(const DampingNodeConfig& config, damping::DampingTable table,
               dds::Transport& transport, const dds::EndpointOptions& endpoint);
 
-  int Run(service::ShutdownFlag shutdown);
+  // `counts` (optional): node-level counts for the status topic (service::NodeCounts).
+  int Run(service::ShutdownFlag shutdown, service::NodeCounts* counts = nullptr);
   std::size_t ProcessPending();  // returns impedances published
   void Flush() { Release(true); }
   const DampingNodeCounters& counters() const { return counters_; }

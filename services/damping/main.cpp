@@ -45,11 +45,11 @@ int main(int argc, char** argv) {
         if (table_path.empty()) table_path = config_table;
         if (table_path.empty()) table_path = service::ConfigDir() + "/damping_table.yaml";
         damping::DampingTable table = damping::ReadDampingTable(table_path);
-        spdlog::info("damping table {} ({} entries, source: {})", table_path,
-                     table.entries.size(), table.metadata["source"]);
+        spdlog::info("damping table {} ({} entries, source: {})", table_path, table.entries.size(),
+                     table.metadata["source"]);
         auto transport = ctx.MakeTransport();
         damping_service::DampingNode node(config, std::move(table), *transport,
                                           ctx.Endpoint<msg::ArmImpedance>());
-        return node.Run(ctx.shutdown());
+        return node.Run(ctx.shutdown(), &ctx.node_counts());
       });
 }

@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
       "Robot simulator: renders controller/admittance at 1 kHz for a simulated arm, publishes "
       "robot/state (and optionally the arm's true impedance).",
       [&](CLI::App& app) {
-        app.add_option("--trace", trace_csv, "write the run as CSV here at exit (robotsim columns)");
+        app.add_option("--trace", trace_csv,
+                       "write the run as CSV here at exit (robotsim columns)");
       },
       [&](const service::ServiceContext& ctx) {
         robotsim_service::RobotsimNodeConfig config;
@@ -45,9 +46,10 @@ int main(int argc, char** argv) {
         reader.Validate(config);
         auto transport = ctx.MakeTransport();
         robotsim_service::RobotsimNode node(config, *transport, ctx.Endpoint<msg::ArmImpedance>());
-        spdlog::info("robotsim: scenario '{}' {} s, loop delay {} s, controller {}, true impedance {}",
-                     scenario, sc.duration_s, sc.robot.loop_delay_s, config.controller,
-                     config.publish_true_impedance ? "published" : "not published");
-        return node.Run(ctx.shutdown());
+        spdlog::info(
+            "robotsim: scenario '{}' {} s, loop delay {} s, controller {}, true impedance {}",
+            scenario, sc.duration_s, sc.robot.loop_delay_s, config.controller,
+            config.publish_true_impedance ? "published" : "not published");
+        return node.Run(ctx.shutdown(), &ctx.node_counts());
       });
 }

@@ -16,7 +16,7 @@ namespace {
 
 Eigen::Vector3d Eigs(const Eigen::Matrix3d& a) {
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(0.5 * (a + a.transpose()),
-                                                         Eigen::EigenvaluesOnly)
+                                                        Eigen::EigenvaluesOnly)
       .eigenvalues();
 }
 
@@ -52,8 +52,8 @@ bool RobotsimNodeConfig::IsValid(std::string* why) const {
       << " Hz";
   else if (!(std::isfinite(impedance_rate_hz) && impedance_rate_hz > 0 &&
              Every(servo_hz, impedance_rate_hz) > 0))
-    m << "impedance_rate_hz = " << impedance_rate_hz << " must divide the servo rate "
-      << servo_hz << " Hz";
+    m << "impedance_rate_hz = " << impedance_rate_hz << " must divide the servo rate " << servo_hz
+      << " Hz";
   else if (!(std::isfinite(command_interpolation_s) && command_interpolation_s >= 0 &&
              command_interpolation_s <= 1))
     m << "command_interpolation_s = " << command_interpolation_s << " must be in [0, 1] s";
@@ -96,7 +96,8 @@ RobotsimNode::RobotsimNode(const RobotsimNodeConfig& config, dds::Transport& tra
   if (config_.publish_true_impedance)
     impedance_pub_ = transport.CreatePublisher<msg::ArmImpedance>(endpoint);
   samples_.reserve(static_cast<std::size_t>(
-      std::ceil(config_.scenario.duration_s / config_.scenario.robot.dt_s)) + 1);
+                       std::ceil(config_.scenario.duration_s / config_.scenario.robot.dt_s)) +
+                   1);
 }
 
 bool RobotsimNode::done() const {
@@ -109,7 +110,8 @@ void RobotsimNode::TakeCommands() {
   msg::AdmittanceCommand c;
   while (command_sub_->Take(&c)) {
     ++counters_.commands;
-    if (c.mode != static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive)) ++counters_.fallback_commands;
+    if (c.mode != static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive))
+      ++counters_.fallback_commands;
     if (!(c.stability_margin > 0)) ++counters_.unstable_commands;
     const Eigen::Matrix3d m = FromRow(c.m_d), d = FromRow(c.d_d), k = FromRow(c.k_d);
     if (!(m.allFinite() && d.allFinite() && k.allFinite()) || Eigs(m).minCoeff() <= 0) {
@@ -120,8 +122,8 @@ void RobotsimNode::TakeCommands() {
     ramp_to_.m = m;
     ramp_to_.d = d;
     k_d_ = k;
-    ramp_steps_ = std::max(
-        1, static_cast<int>(std::lround(config_.command_interpolation_s / config_.scenario.robot.dt_s)));
+    ramp_steps_ = std::max(1, static_cast<int>(std::lround(config_.command_interpolation_s /
+                                                           config_.scenario.robot.dt_s)));
     ramp_left_ = ramp_steps_;
     mode_ = c.mode;
     if (!started_ && c.mode == static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive)) {
@@ -143,8 +145,8 @@ const robotsim::RobotState& RobotsimNode::Step(int64_t now_ns) {
   double t = sim_time_s_;
   if (config_.loop_scenario) t = std::fmod(t, sc.duration_s);
   const robotsim::ArmAt arm = robotsim::EvaluateArm(sc.arm, t);
-  const Eigen::Vector3d f = robotsim::HumanForce(arm, state_.position, state_.velocity,
-                                                 state_.acceleration);
+  const Eigen::Vector3d f =
+      robotsim::HumanForce(arm, state_.position, state_.velocity, state_.acceleration);
   // The arm's true impedance, at the estimate rate (as RunScenario feeds its retuner).
   if (impedance_pub_ && counters_.steps % static_cast<uint64_t>(impedance_every_) == 0) {
     msg::ArmImpedance imp;
@@ -164,8 +166,8 @@ const robotsim::RobotState& RobotsimNode::Step(int64_t now_ns) {
     truth.k = arm.k;
     truth.d = arm.d;
     truth.m = arm.m;
-    const admittance::StabilityReport rep = admittance::CheckStability(
-        set_.m, set_.d, k_d_, truth, sc.retuner.stability);
+    const admittance::StabilityReport rep =
+        admittance::CheckStability(set_.m, set_.d, k_d_, truth, sc.retuner.stability);
     robotsim::ScenarioSample s;
     s.t_s = sim_time_s_;
     s.x = state_.position;
@@ -218,7 +220,8 @@ robotsim::ScenarioResult RobotsimNode::Result() const {
   int n = 0;
   const double dt = c.robot.dt_s;
   for (const robotsim::ScenarioSample& s : samples_) {
-    if (s.t_s >= c.arm.stiffen_at_s) r.min_delay_margin_s = std::min(r.min_delay_margin_s, s.delay_margin_s);
+    if (s.t_s >= c.arm.stiffen_at_s)
+      r.min_delay_margin_s = std::min(r.min_delay_margin_s, s.delay_margin_s);
     if (s.t_s >= c.relaxed_from_s && s.t_s < c.relaxed_to_s) {
       f2 += s.f_h.squaredNorm();
       ++n;
@@ -238,7 +241,13 @@ robotsim::ScenarioResult RobotsimNode::Result() const {
   return r;
 }
 
-int RobotsimNode::Run(service::ShutdownFlag shutdown) {
+int RobotsimNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* counts) {
+  // Inputs: admittance commands taken; outputs: robot states (+ impedances) published.
+  const auto report = [&] {
+    if (counts != nullptr)
+      counts->Set(counters_.commands, counters_.states_published + counters_.impedances_published,
+                  counters_.unstable_commands, counters_.publish_failures);
+  };
   using clock = std::chrono::steady_clock;
   const auto dt = std::chrono::nanoseconds(
       static_cast<int64_t>(std::llround(config_.scenario.robot.dt_s * 1e9)));
@@ -256,8 +265,8 @@ int RobotsimNode::Run(service::ShutdownFlag shutdown) {
     for (int64_t i = 0; i < due; ++i) {
       ++done_steps;
       // Stamped with the step's nominal time on the steady clock: the sensor time of robot/state.
-      Step(std::chrono::duration_cast<std::chrono::nanoseconds>((origin + done_steps * dt)
-                                                                    .time_since_epoch())
+      Step(std::chrono::duration_cast<std::chrono::nanoseconds>(
+               (origin + done_steps * dt).time_since_epoch())
                .count());
     }
     if (state_.diverged) {
@@ -266,8 +275,10 @@ int RobotsimNode::Run(service::ShutdownFlag shutdown) {
       code = 3;
       break;
     }
+    report();
     if (config_.stop_at_end && done()) break;
   }
+  report();
   state_pub_->WaitForAcknowledgments(std::chrono::milliseconds(200));
   if (impedance_pub_) impedance_pub_->WaitForAcknowledgments(std::chrono::milliseconds(200));
   const robotsim::ScenarioResult r = Result();
@@ -276,6 +287,11 @@ int RobotsimNode::Run(service::ShutdownFlag shutdown) {
       "min delay margin {} s, overruns {}",
       counters_.steps, sim_time_s_, counters_.commands, counters_.fallback_commands,
       r.relaxed_rms_force_n, r.growth_ratio, r.min_delay_margin_s, counters_.overruns);
+  // Failures: writes DDS refused (under --lossless, blocked past max_blocking_time): LOST.
+  spdlog::log(counters_.publish_failures > 0 ? spdlog::level::warn : spdlog::level::info,
+              "robot states published {}, impedances published {}, publish failures {}",
+              counters_.states_published, counters_.impedances_published,
+              counters_.publish_failures);
   if (!config_.trace_csv.empty()) {
     robotsim::WriteScenarioCsv(config_.trace_csv, r);
     spdlog::info("trace written to {}", config_.trace_csv);

@@ -28,10 +28,10 @@ struct RobotsimNodeConfig {
   // Robot, arm and metric windows: robotsim::DefaultScenario (docs/admittance.md §5); the
   // retuner part of it sets the initial (conservative) set and the fixed sets below.
   robotsim::ScenarioConfig scenario = robotsim::DefaultScenario(robotsim::ControllerKind::kRetuned);
-  double publish_rate_hz = 500.0;          // Hz, robot/state rate (divides the 1 kHz servo rate)
-  bool publish_true_impedance = false;     // publish the simulated arm's M, D, K on arm/impedance
-  double impedance_rate_hz = 100.0;        // Hz, rate of that (the estimate rate of the scenario)
-  double command_interpolation_s = 0.01;   // s, ramp to a new command (retuner publish period)
+  double publish_rate_hz = 500.0;         // Hz, robot/state rate (divides the 1 kHz servo rate)
+  bool publish_true_impedance = false;    // publish the simulated arm's M, D, K on arm/impedance
+  double impedance_rate_hz = 100.0;       // Hz, rate of that (the estimate rate of the scenario)
+  double command_interpolation_s = 0.01;  // s, ramp to a new command (retuner publish period)
   // Which set the robot renders: "command" (controller/admittance; conservative until the
   // first), or a fixed set for comparison runs without a retuner: "fixed_low" (the law's set for
   // the relaxed arm), "fixed_high" (the conservative set, D_max).
@@ -64,7 +64,8 @@ class RobotsimNode {
   // Real time: one servo step per dt of the steady clock (catching up at most 20 steps after a
   // late wake-up, then resyncing) until shutdown or, with stop_at_end, the end. Returns 0 (3 when
   // the simulation diverged: safety stop).
-  int Run(service::ShutdownFlag shutdown);
+  // `counts` (optional): node-level counts for the status topic (service::NodeCounts).
+  int Run(service::ShutdownFlag shutdown, service::NodeCounts* counts = nullptr);
   // One servo step; stamps robot/state and arm/impedance with now_ns (this is where robot/state
   // originates; tests pass synthetic time). Returns the state after the step.
   const robotsim::RobotState& Step(int64_t now_ns);
@@ -87,14 +88,14 @@ class RobotsimNode {
   std::unique_ptr<dds::Subscriber<msg::AdmittanceCommand>> command_sub_;
   std::unique_ptr<dds::Publisher<msg::RobotState>> state_pub_;
   std::unique_ptr<dds::Publisher<msg::ArmImpedance>> impedance_pub_;
-  admittance::ParamSet set_;         // in force this step
+  admittance::ParamSet set_;  // in force this step
   admittance::ParamSet ramp_from_, ramp_to_;
   int ramp_steps_ = 0, ramp_left_ = 0;
   Eigen::Matrix3d k_d_ = Eigen::Matrix3d::Zero();
-  int mode_ = -1;                    // last command's mode (msg::AdmittanceMode), -1 none/fixed
+  int mode_ = -1;  // last command's mode (msg::AdmittanceMode), -1 none/fixed
   bool started_ = false;
-  double sim_time_s_ = 0.0;          // s, scenario time (0 until started)
-  int64_t step_index_ = 0;           // servo steps since start
+  double sim_time_s_ = 0.0;  // s, scenario time (0 until started)
+  int64_t step_index_ = 0;   // servo steps since start
   int state_every_ = 2, impedance_every_ = 10;
   std::vector<robotsim::ScenarioSample> samples_;  // reserved once: duration_s at 1 kHz
   RobotsimNodeCounters counters_;

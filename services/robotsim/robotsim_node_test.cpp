@@ -5,16 +5,19 @@
 // docs/admittance.md: retuning stays stable when the arm stiffens, fixed low damping does not,
 // and retuning needs less operator force than fixed high damping.
 
+#include "services/robotsim/robotsim_node.hpp"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Eigenvalues>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "dds/in_memory_transport.hpp"
 #include "services/retuner/retuner_node.hpp"
-#include "services/robotsim/robotsim_node.hpp"
 
 namespace tonus::robotsim_service {
 namespace {
@@ -23,8 +26,10 @@ constexpr int64_t kMs = 1'000'000;
 
 TEST(RobotsimNode, PublishesStateAndTrueImpedanceAtTheirRates) {
   dds::InMemoryTransport transport;
-  auto states = transport.CreateSubscriber<msg::RobotState>({"", "", 10000, dds::Overflow::kDropNewest});
-  auto imps = transport.CreateSubscriber<msg::ArmImpedance>({"", "", 10000, dds::Overflow::kDropNewest});
+  auto states =
+      transport.CreateSubscriber<msg::RobotState>({"", "", 10000, dds::Overflow::kDropNewest});
+  auto imps =
+      transport.CreateSubscriber<msg::ArmImpedance>({"", "", 10000, dds::Overflow::kDropNewest});
   RobotsimNodeConfig config;
   config.publish_true_impedance = true;
   config.controller = "fixed_high";
@@ -49,7 +54,8 @@ TEST(RobotsimNode, PublishesStateAndTrueImpedanceAtTheirRates) {
 
 TEST(RobotsimNode, RendersTheCommandedAdmittanceLikeTheLibraryRobot) {
   dds::InMemoryTransport transport;
-  auto states = transport.CreateSubscriber<msg::RobotState>({"", "", 10000, dds::Overflow::kDropNewest});
+  auto states =
+      transport.CreateSubscriber<msg::RobotState>({"", "", 10000, dds::Overflow::kDropNewest});
   RobotsimNodeConfig config;
   config.command_interpolation_s = 0.01;
   RobotsimNode node(config, transport, {});
@@ -88,7 +94,8 @@ TEST(RobotsimNode, RendersTheCommandedAdmittanceLikeTheLibraryRobot) {
     ASSERT_NEAR((got.position - st.position).norm(), 0.0, 1e-12) << i;
     if (i == 1999) {
       msg::RobotState last;
-      while (states->Take(&last)) {}
+      while (states->Take(&last)) {
+      }
       EXPECT_NEAR(last.position[0], st.position.x(), 1e-12);
       EXPECT_NEAR(last.wrench[0], -f.x(), 1e-12);  // handle on hand = -F_h
     }
@@ -121,8 +128,10 @@ robotsim::ScenarioResult ClosedLoop(const std::string& controller, RobotsimNodeC
   return sim.Result();
 }
 
+// One directory per test process (two ctest runs on one build directory must not write the same
+// files): <build>/closed_loop/<pid>, removed when the test passed.
 std::string OutDir() {
-  const std::string dir = std::string(TONUS_CLOSED_LOOP_DIR);
+  const std::string dir = std::string(TONUS_CLOSED_LOOP_DIR) + "/" + std::to_string(::getpid());
   std::filesystem::create_directories(dir);
   return dir;
 }
@@ -136,11 +145,14 @@ TEST(ClosedLoop, RetuningStaysStableFixedLowDoesNotAndFixedHighNeedsMoreForce) {
   robotsim::WriteScenarioCsv(OutDir() + "/fixed_low.csv", low);
   robotsim::WriteScenarioCsv(OutDir() + "/fixed_high.csv", high);
   std::printf("closed loop (nodes, in-memory transport, T = 30 ms): CSV in %s\n", OutDir().c_str());
-  for (const auto& [name, r] : {std::pair<const char*, const robotsim::ScenarioResult*>{"retuned", &retuned},
-                                {"fixed_low", &low}, {"fixed_high", &high}})
-    std::printf("%-10s relaxed RMS %.2f N peak %.1f N work %.2f J | growth %.3g | min T* %.1f ms%s\n",
-                name, r->relaxed_rms_force_n, r->relaxed_peak_force_n, r->relaxed_work_j,
-                r->growth_ratio, 1e3 * r->min_delay_margin_s, r->diverged ? " DIVERGED" : "");
+  for (const auto& [name, r] :
+       {std::pair<const char*, const robotsim::ScenarioResult*>{"retuned", &retuned},
+        {"fixed_low", &low},
+        {"fixed_high", &high}})
+    std::printf(
+        "%-10s relaxed RMS %.2f N peak %.1f N work %.2f J | growth %.3g | min T* %.1f ms%s\n", name,
+        r->relaxed_rms_force_n, r->relaxed_peak_force_n, r->relaxed_work_j, r->growth_ratio,
+        1e3 * r->min_delay_margin_s, r->diverged ? " DIVERGED" : "");
   ASSERT_EQ(retuned.samples.size(), 7000u);
   EXPECT_FALSE(retuned.diverged);
   EXPECT_LT(retuned.growth_ratio, 0.01);
@@ -159,6 +171,7 @@ TEST(ClosedLoop, RetuningStaysStableFixedLowDoesNotAndFixedHighNeedsMoreForce) {
   const robotsim::ScenarioResult lib =
       robotsim::RunScenario(robotsim::DefaultScenario(robotsim::ControllerKind::kRetuned));
   EXPECT_NEAR(retuned.relaxed_rms_force_n, lib.relaxed_rms_force_n, 0.1 * lib.relaxed_rms_force_n);
+  if (!::testing::Test::HasFailure()) std::filesystem::remove_all(OutDir());
 }
 
 }  // namespace

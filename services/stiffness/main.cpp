@@ -45,6 +45,6 @@ int main(int argc, char** argv) {
         auto transport = ctx.MakeTransport();
         stiffness_service::StiffnessNode node(config, *transport, ctx.Endpoint<msg::ArmStiffness>(),
                                               std::move(cal));
-        return node.Run(ctx.shutdown());
+        return node.Run(ctx.shutdown(), &ctx.node_counts());
       });
 }

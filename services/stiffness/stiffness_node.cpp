@@ -221,19 +221,30 @@ void StiffnessNode::Emit(const msg::ArmPosture& posture) {
   }
 }
 
-int StiffnessNode::Run(service::ShutdownFlag shutdown) {
+int StiffnessNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* counts) {
+  const auto report = [&] {
+    if (counts != nullptr)
+      counts->Set(counters_.postures, counters_.published, counters_.published_invalid,
+                  counters_.publish_failures);
+  };
   while (!shutdown.requested()) {
     // Wakes on any sample or event; 20 ms bounds the shutdown latency.
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
     service::LogStatusEvents(transport_, "stiffness");
     ProcessPending();
+    report();
   }
   // End of input (e.g. replay finished and we are stopped): publish what is still held.
   Release(true);
+  report();
   publisher_->WaitForAcknowledgments(std::chrono::milliseconds(500));
-  spdlog::info("postures {}, published {} ({} invalid), timed-out pairs {}, no calibration {}",
-               counters_.postures, counters_.published, counters_.published_invalid,
-               counters_.timed_out_pairs, counters_.dropped_no_calibration);
+  // Failures: writes DDS refused (under --lossless, blocked past max_blocking_time): LOST.
+  spdlog::log(counters_.publish_failures > 0 ? spdlog::level::warn : spdlog::level::info,
+              "postures {}, published {} ({} invalid), publish failures {}, timed-out pairs {}, no "
+              "calibration {}",
+              counters_.postures, counters_.published, counters_.published_invalid,
+              counters_.publish_failures, counters_.timed_out_pairs,
+              counters_.dropped_no_calibration);
   return 0;
 }
 

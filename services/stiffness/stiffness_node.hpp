@@ -63,7 +63,8 @@ class StiffnessNode {
                 std::optional<calibration::CalibrationFile> calibration = {});
 
   // Worker loop until shutdown; returns 0.
-  int Run(service::ShutdownFlag shutdown);
+  // `counts` (optional): node-level counts for the status topic (service::NodeCounts).
+  int Run(service::ShutdownFlag shutdown, service::NodeCounts* counts = nullptr);
   // Takes everything queued (calibration first, then coactivation/robot state, then postures)
   // and publishes every posture whose pairing is final. Returns the number published.
   std::size_t ProcessPending();

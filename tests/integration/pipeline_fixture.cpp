@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "dds/domain_lease.hpp"
+#include "dds/fastdds_transport.hpp"
 
 namespace tonus::testing {
 namespace {
@@ -81,6 +82,16 @@ void PipelineRun::WaitForFile(const std::string& path, const std::string& who) {
 PipelineRun::PipelineRun(const std::string& name, const PipelineOptions& options)
     : dir_(launch::MakeTempDir(name)), options_(options) {
   if (options_.domain < 0) options_.domain = dds::TestDomain(g_next_domain_offset++);
+  // The test's own status subscriber, before any process: it sees every process' last status.
+  dds::DdsConfig dds_config;
+  dds_config.domain_id = options_.domain;
+  dds_config.profiles_xml = std::string(TONUS_SOURCE_DIR) + "/deploy/qos/tonus_profiles.xml";
+  dds_config.participant_profile = options_.participant_profile;
+  dds_config.participant_name = "tonus_test_status";
+  status_transport_ = std::make_unique<dds::FastDdsTransport>(dds_config);
+  dds::EndpointOptions status;
+  status.queue_capacity = 8192;
+  status_sub_ = status_transport_->CreateSubscriber<msg::ProcessStatus>(status);
   for (const auto& s : options_.services) StartService(s);
   std::vector<std::string> monitor = {launch::Bin("tonus-monitor"), "--output", dir_ + "/monitor",
                                       "--ready-file", dir_ + "/monitor_ready"};
@@ -152,7 +163,17 @@ int PipelineRun::WaitReplay(std::chrono::seconds timeout) {
     replay_->Kill();
     return -1;
   }
+  exit_codes_["replay"] = *code;
   return *code;
+}
+
+std::vector<msg::ProcessStatus> PipelineRun::Statuses(bool exiting_only) {
+  if (status_sub_)
+    status_sub_->Drain([this](const msg::ProcessStatus& s) { statuses_.push_back(s); });
+  std::vector<msg::ProcessStatus> out;
+  for (const auto& s : statuses_)
+    if (!exiting_only || s.exiting) out.push_back(s);
+  return out;
 }
 
 int PipelineRun::StopSubscribers() {
@@ -201,6 +222,7 @@ std::vector<std::string> PipelineRun::Finish() {
   for (const char* who : {"monitor", "cyclone"})
     if (exit_codes_.count(who) && exit_codes_[who] != 0)
       bad.push_back(std::string(who) + ": exit " + std::to_string(exit_codes_[who]));
+  Statuses(false);  // every last status is in (each process waited for its acknowledgement)
   return bad;
 }
 

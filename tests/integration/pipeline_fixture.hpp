@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "core/csv.hpp"
+#include "dds/transport.hpp"
+#include "messages/messages.hpp"
 #include "tools/launch/process.hpp"
 
 namespace tonus::testing {
@@ -46,6 +48,7 @@ class PipelineRun {
   // Stops every process still running and returns "name: exit code" of each one that did not
   // exit 0 (killed-on-purpose processes are skipped); empty = all clean.
   std::vector<std::string> Finish();
+  bool finished() const { return finished_; }
   launch::ChildProcess* Service(const std::string& name);
   launch::ChildProcess* Monitor() { return monitor_.get(); }
   launch::ChildProcess* ReplayProcess() { return replay_.get(); }
@@ -60,6 +63,14 @@ class PipelineRun {
   std::string ReplaySummary() const { return dir_ + "/replay_summary.yaml"; }
   std::string Logs() const;  // every process' log, for failure messages
   const PipelineOptions& options() const { return options_; }
+  // rt/tonus/status as it arrived at the test's own subscriber (started before every process),
+  // drained by Finish() and by this call. `exiting` only: the last status of each process.
+  std::vector<msg::ProcessStatus> Statuses(bool exiting_only);
+  // Exit code of a process stopped (or waited for) so far: "monitor", "replay", a service name.
+  int ExitCode(const std::string& name) const {
+    const auto it = exit_codes_.find(name);
+    return it == exit_codes_.end() ? -1000 : it->second;
+  }
 
  private:
   void WaitForFile(const std::string& path, const std::string& who);
@@ -69,6 +80,9 @@ class PipelineRun {
   std::unique_ptr<launch::ChildProcess> monitor_, cyclone_;
   std::unique_ptr<launch::ChildProcess> replay_;
   std::map<std::string, int> exit_codes_;  // processes stopped so far
+  std::unique_ptr<dds::Transport> status_transport_;
+  std::unique_ptr<dds::Subscriber<msg::ProcessStatus>> status_sub_;
+  std::vector<msg::ProcessStatus> statuses_;
   bool finished_ = false;
 };
 

@@ -172,5 +172,58 @@ TEST_F(PipelineReplay, EveryProcessExitsCleanlyAndPrintsItsCounts) {
   }
 }
 
+// The status topic: the last status of every process (sent on exit) carries its exit code and
+// the counts of what it did, and those equal what arrived. Runs after the test above (Finish).
+TEST_F(PipelineReplay, LastStatusOfEveryProcessEqualsWhatArrived) {
+  ASSERT_EQ(replay_code_, 0) << run_->Logs();
+  if (!run_->finished()) EXPECT_TRUE(run_->Finish().empty()) << run_->Logs();
+  std::map<std::string, msg::ProcessStatus> last;
+  for (const auto& s : run_->Statuses(true)) {
+    EXPECT_EQ(last.count(s.process.Str()), 0u) << "two last statuses of " << s.process.Str();
+    last[s.process.Str()] = s;
+  }
+  auto rows = [&](const char* topic) { return core::ReadCsv(run_->MonitorCsv(topic)).rows.size(); };
+  std::vector<std::string> names = run_->options().services;
+  names.push_back("monitor");
+  names.push_back("replay");
+  for (const auto& name : names) {
+    ASSERT_EQ(last.count(name), 1u) << "no last status from " << name << "\n" << run_->Logs();
+    const msg::ProcessStatus& s = last.at(name);
+    launch::ChildProcess* p = name == "monitor"  ? run_->Monitor()
+                              : name == "replay" ? run_->ReplayProcess()
+                                                 : run_->Service(name);
+    EXPECT_EQ(s.pid, static_cast<uint32_t>(p->pid())) << name;
+    EXPECT_EQ(s.exit_code, run_->ExitCode(name)) << name;
+    EXPECT_EQ(s.exit_code, 0) << name;
+    EXPECT_EQ(s.publish_failed, 0u) << name;
+    EXPECT_EQ(s.dropped, 0u) << name;
+    EXPECT_EQ(s.listener_errors, 0u) << name;
+    EXPECT_EQ(s.events_dropped, 0u) << name;
+    EXPECT_GT(s.uptime_s, 0.0) << name;
+  }
+  // What each one says it published is what the monitor (or the replay summary) has.
+  const YAML::Node sent = YAML::LoadFile(run_->ReplaySummary())["sent"];
+  uint64_t replayed = 0;
+  for (const auto& topic : sent) replayed += topic.second.as<uint64_t>();
+  EXPECT_EQ(last.at("replay").published, replayed);
+  EXPECT_EQ(last.at("stiffness").outputs, static_cast<int64_t>(rows("stiffness")));
+  EXPECT_EQ(last.at("stiffness").published, rows("stiffness"));
+  EXPECT_EQ(last.at("stiffness").inputs, static_cast<int64_t>(rows("posture")));
+  EXPECT_EQ(last.at("damping").outputs, static_cast<int64_t>(rows("impedance")));
+  EXPECT_EQ(last.at("damping").published, rows("impedance"));
+  EXPECT_EQ(last.at("posture").published, rows("posture"));
+  EXPECT_EQ(last.at("coactivation").published, rows("coactivation"));
+  const uint64_t monitored = rows("posture") + rows("coactivation") + rows("stiffness") +
+                             rows("impedance") + rows("admittance");
+  EXPECT_EQ(last.at("monitor").received, monitored);
+  EXPECT_EQ(last.at("monitor").inputs, static_cast<int64_t>(monitored));
+  // The monitor recorded the statuses it saw (status.csv, docs/monitor.md).
+  std::ifstream status_csv(run_->dir() + "/monitor/status.csv");
+  std::string header, row;
+  std::getline(status_csv, header);
+  EXPECT_EQ(header.substr(0, 31), "arrival_ns,stamp_ns,process,pid");
+  EXPECT_TRUE(std::getline(status_csv, row)) << "status.csv has no row";
+}
+
 }  // namespace
 }  // namespace tonus::testing

@@ -55,6 +55,11 @@ MonitorNode::MonitorNode(const MonitorOptions& options, dds::Transport& transpor
            ",mode,stability_margin,passivity_margin");
   Open(&reasons_csv_, dir + "admittance_reasons.txt", "# stamp_ns mode reason (on every change)");
   Open(&events_csv_, dir + "events.csv", "steady_ns,kind,topic,total_count,current_count");
+  Open(&status_csv_, dir + "status.csv",
+       "arrival_ns,stamp_ns,process,pid,seq,uptime_s,exiting,exit_code,published,publish_failed,"
+       "received,dropped,sample_lost,unmatched,listener_errors,events_dropped,inputs,outputs,"
+       "invalid,failures");
+  node_counts_ = &context.node_counts();
   const std::size_t depth = 4096;
   posture_ = transport_.CreateSubscriber<msg::ArmPosture>(context.Endpoint<msg::ArmPosture>(depth));
   coactivation_ =
@@ -65,6 +70,41 @@ MonitorNode::MonitorNode(const MonitorOptions& options, dds::Transport& transpor
       transport_.CreateSubscriber<msg::ArmImpedance>(context.Endpoint<msg::ArmImpedance>(depth));
   admittance_ = transport_.CreateSubscriber<msg::AdmittanceCommand>(
       context.Endpoint<msg::AdmittanceCommand>(depth));
+  dds::EndpointOptions status;  // its own profile also under --lossless (diagnostics)
+  status.queue_capacity = 1024;
+  status.counted = false;
+  status_ = transport_.CreateSubscriber<msg::ProcessStatus>(status);
+}
+
+// Every status to status.csv; a process whose status shows lost or refused samples is warned
+// about once per change of those counts.
+void MonitorNode::DrainStatus() {
+  const int64_t now = service::SystemNowNs();
+  status_->Drain([&](const msg::ProcessStatus& m) {
+    ++statuses_;
+    status_csv_ << now << ',' << m.stamp_ns << ',' << m.process.View() << ',' << m.pid << ','
+                << m.seq << ',' << FormatDouble(m.uptime_s) << ',' << int(m.exiting) << ','
+                << m.exit_code << ',' << m.published << ',' << m.publish_failed << ',' << m.received
+                << ',' << m.dropped << ',' << m.sample_lost << ',' << m.unmatched << ','
+                << m.listener_errors << ',' << m.events_dropped << ',' << m.inputs << ','
+                << m.outputs << ',' << m.invalid << ',' << m.failures << '\n';
+    const std::string key = m.process.Str() + " " + std::to_string(m.pid);
+    const auto it = last_status_.find(key);
+    const auto losses = [](const msg::ProcessStatus& x) {
+      return x.publish_failed + x.dropped + x.sample_lost + x.listener_errors + x.events_dropped;
+    };
+    if (losses(m) > 0 && (it == last_status_.end() || losses(it->second) != losses(m)))
+      spdlog::warn(
+          "monitor: {} (pid {}) reports publish failed {}, dropped {}, lost on the wire {}, "
+          "listener errors {}, events dropped {}",
+          m.process.View(), m.pid, m.publish_failed, m.dropped, m.sample_lost, m.listener_errors,
+          m.events_dropped);
+    if (m.exiting && m.exit_code != 0)
+      spdlog::warn("monitor: {} (pid {}) exited with code {}", m.process.View(), m.pid,
+                   m.exit_code);
+    last_status_[key] = m;
+  });
+  status_csv_.flush();
 }
 
 void MonitorNode::Drain() {
@@ -140,6 +180,9 @@ void MonitorNode::Drain() {
     stats_["M_d xx"].Add(m.m_d[0]);
   });
   if (any) {
+    const uint64_t total = counts_.posture + counts_.coactivation + counts_.stiffness +
+                           counts_.impedance + counts_.admittance;
+    node_counts_->Set(total, total, 0, 0);  // rows written = samples taken (status topic)
     last_arrival_ns_ = service::SteadyNowNs();
     // Files grow as samples arrive (a script can watch them; nothing waits in a buffer).
     for (auto* out : {&posture_csv_, &coactivation_csv_, &stiffness_csv_, &impedance_csv_,
@@ -182,6 +225,7 @@ int MonitorNode::Run(service::ShutdownFlag shutdown) {
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
     Drain();
     DrainEvents();
+    DrainStatus();
     MaybeWriteReady();
     const int64_t now = service::SteadyNowNs();
     if (options_.duration_s > 0 && now - start > static_cast<int64_t>(options_.duration_s * 1e9))
@@ -194,8 +238,9 @@ int MonitorNode::Run(service::ShutdownFlag shutdown) {
   }
   Drain();
   DrainEvents();
+  DrainStatus();
   for (auto* out : {&posture_csv_, &coactivation_csv_, &stiffness_csv_, &impedance_csv_,
-                    &admittance_csv_, &reasons_csv_, &events_csv_})
+                    &admittance_csv_, &reasons_csv_, &events_csv_, &status_csv_})
     out->flush();
   std::ofstream summary(options_.output_dir + "/summary.yaml");
   summary << "counts:\n  posture: " << counts_.posture
@@ -205,8 +250,11 @@ int MonitorNode::Run(service::ShutdownFlag shutdown) {
           << "\n  admittance_fallback: " << counts_.admittance_fallback << "\n";
   summary << "events:\n";
   for (const auto& [kind, n] : event_counts_) summary << "  " << kind << ": " << n << "\n";
+  summary << "status:\n  messages: " << statuses_ << "\n  processes: " << last_status_.size()
+          << "\n";
   const uint64_t total = counts_.posture + counts_.coactivation + counts_.stiffness +
                          counts_.impedance + counts_.admittance;
+  node_counts_->Set(total, total, 0, 0);  // rows written = samples taken
   if (total == 0) {
     spdlog::error(
         "monitor: received nothing on any topic (no publisher on domain {}? a transport "
@@ -240,6 +288,7 @@ std::string MonitorNode::Summary() const {
     s << line;
   }
   s << "  (stiffness N/m, damping N s/m, inertia kg, p index)\n";
+  s << "  status: " << statuses_ << " messages from " << last_status_.size() << " processes\n";
   if (!event_counts_.empty()) {
     s << "  transport events:";
     for (const auto& [kind, n] : event_counts_) s << ' ' << kind << ' ' << n;

@@ -43,6 +43,7 @@ class MonitorNode {
  private:
   void Drain();
   void DrainEvents();
+  void DrainStatus();
   MonitorOptions options_;
   dds::Transport& transport_;
   std::unique_ptr<dds::Subscriber<msg::ArmPosture>> posture_;
@@ -50,9 +51,14 @@ class MonitorNode {
   std::unique_ptr<dds::Subscriber<msg::ArmStiffness>> stiffness_;
   std::unique_ptr<dds::Subscriber<msg::ArmImpedance>> impedance_;
   std::unique_ptr<dds::Subscriber<msg::AdmittanceCommand>> admittance_;
+  std::unique_ptr<dds::Subscriber<msg::ProcessStatus>> status_;  // rt/tonus/status, not counted
   std::ofstream posture_csv_, coactivation_csv_, stiffness_csv_, impedance_csv_, admittance_csv_;
   std::ofstream reasons_csv_;  // mode/reason changes of controller/admittance (text)
   std::ofstream events_csv_;   // transport status events (matched, unmatched, lost, overflow...)
+  std::ofstream status_csv_;   // every process' status (rt/tonus/status)
+  std::map<std::string, msg::ProcessStatus> last_status_;  // by "process pid"
+  uint64_t statuses_ = 0;
+  service::NodeCounts* node_counts_ = nullptr;
   std::map<std::string, uint64_t> event_counts_;  // by StatusKind name
   std::string last_reason_;
   uint8_t last_mode_ = 255;
