@@ -151,6 +151,10 @@ int main(int argc, char** argv) {
                  config.max_speed ? "max speed" : "speed " + std::to_string(config.speed));
     const int code = node.Run(ctx.shutdown());
     const replay::ReplaySummary summary = node.summary();
+    uint64_t failed = 0;
+    for (const auto& t : summary.topics) failed += t.failed;
+    // Status topic: inputs = rows played, outputs = samples sent (at exit only).
+    ctx.node_counts().Set(summary.sent + failed, summary.sent, summary.skipped, failed);
     std::cout << replay::SummaryToText(summary) << std::flush;
     if (!summary_path.empty())
       core::WriteFileAtomically(summary_path, replay::SummaryToYaml(summary));

@@ -56,8 +56,11 @@ if(TONUS_HAS_ASAN)
   add_test(NAME dds_transport_destroy_order_asan
     COMMAND dds_transport_destroy_order_asan --gtest_filter=*EndpointsMayOutliveTransport*)
   # Leaks are not the question (Fast DDS keeps process-wide singletons); invalid accesses are.
+  # new_delete_type_mismatch=0: Fast DDS 2.9.1 itself deletes its StatisticsReaderImpl (64 B)
+  # through RTPSReader (56 B) in ~RTPSReader, inside libfastrtps, in any destruction order.
   set_tests_properties(dds_transport_destroy_order_asan PROPERTIES LABELS unit TIMEOUT 120
-    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:halt_on_error=1:exitcode=99")
+    ENVIRONMENT
+    "ASAN_OPTIONS=detect_leaks=0:new_delete_type_mismatch=0:halt_on_error=1:exitcode=99")
 endif()
 
 # Every test that touches DDS runs on domain ids leased for it alone (dds/domain_lease.hpp):
