@@ -202,10 +202,9 @@ TEST_F(PipelineReplay, LastStatusOfEveryProcessEqualsWhatArrived) {
     EXPECT_GT(s.uptime_s, 0.0) << name;
   }
   // What each one says it published is what the monitor (or the replay summary) has.
-  const YAML::Node sent = YAML::LoadFile(run_->ReplaySummary())["sent"];
-  uint64_t replayed = 0;
-  for (const auto& topic : sent) replayed += topic.second.as<uint64_t>();
+  const uint64_t replayed = YAML::LoadFile(run_->ReplaySummary())["sent_total"].as<uint64_t>();
   EXPECT_EQ(last.at("replay").published, replayed);
+  EXPECT_EQ(last.at("replay").outputs, static_cast<int64_t>(replayed));
   EXPECT_EQ(last.at("stiffness").outputs, static_cast<int64_t>(rows("stiffness")));
   EXPECT_EQ(last.at("stiffness").published, rows("stiffness"));
   EXPECT_EQ(last.at("stiffness").inputs, static_cast<int64_t>(rows("posture")));

@@ -42,7 +42,12 @@ for run in $(seq 1 "$runs"); do
     kill -TERM "${pids[@]}"
     for i in "${!pids[@]}"; do wait "${pids[$i]}"; rcs[$i]=$?; done
   fi
-  for i in "${!pids[@]}"; do [[ ${rcs[$i]} != 0 ]] && failed+=" ${names[$i]}=${rcs[$i]}"; done
+  # The monitor exits 1 when nothing arrived at all (stopped before the retuner's first command):
+  # not a shutdown failure.
+  for i in "${!pids[@]}"; do
+    [[ ${names[$i]} == monitor && ${rcs[$i]} == 1 ]] && continue
+    [[ ${rcs[$i]} != 0 ]] && failed+=" ${names[$i]}=${rcs[$i]}"
+  done
   if grep -l "Assertion\|Aborted" "$work"/*.log >/dev/null 2>&1; then
     failed+=" (assertion: $(grep -l "Assertion" "$work"/*.log | xargs -n1 basename | tr '\n' ' '))"
     grep -h "Assertion" "$work"/*.log | head -2
