@@ -176,7 +176,9 @@ TEST_F(PipelineReplay, EveryProcessExitsCleanlyAndPrintsItsCounts) {
 // the counts of what it did, and those equal what arrived. Runs after the test above (Finish).
 TEST_F(PipelineReplay, LastStatusOfEveryProcessEqualsWhatArrived) {
   ASSERT_EQ(replay_code_, 0) << run_->Logs();
-  if (!run_->finished()) EXPECT_TRUE(run_->Finish().empty()) << run_->Logs();
+  if (!run_->finished()) {
+    EXPECT_TRUE(run_->Finish().empty()) << run_->Logs();
+  }
   std::map<std::string, msg::ProcessStatus> last;
   for (const auto& s : run_->Statuses(true)) {
     EXPECT_EQ(last.count(s.process.Str()), 0u) << "two last statuses of " << s.process.Str();
