@@ -8,3 +8,8 @@ foreach(_bin tonus tonus-posture tonus-damping tonus-replay tonus-record tonus-m
     add_dependencies(cli_input_checks_test ${_bin})
   endif()
 endforeach()
+# tonus-pipeline never signals a process a stale pid file names (the pid may be reused).
+add_test(NAME cli_pipeline_stale_pid
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_stale_pid_test.sh
+                 ${PROJECT_SOURCE_DIR}/deploy/scripts/tonus-pipeline ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set_tests_properties(cli_pipeline_stale_pid PROPERTIES LABELS unit TIMEOUT 30)

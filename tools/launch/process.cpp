@@ -48,6 +48,12 @@ bool ChildProcess::Running() {
     status_ = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
     return false;
   }
+  if (r < 0 && errno == ECHILD) {
+    // Reaped elsewhere: it is gone, and its pid may already belong to another process, which
+    // Signal() and Kill() must never touch (pid_max is 32768 here).
+    status_ = kUnknownExit;
+    return false;
+  }
   return true;
 }
 

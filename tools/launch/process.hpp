@@ -13,6 +13,8 @@ namespace tonus::launch {
 
 class ChildProcess {
  public:
+  // Exit code reported when the child was reaped by someone else (waitpid: ECHILD).
+  static constexpr int kUnknownExit = -1000;
   // Starts argv[0] (a path) with stdout and stderr appended to `log_path`.
   ChildProcess(std::vector<std::string> argv, std::string log_path);
   ~ChildProcess();  // SIGKILL if still running
