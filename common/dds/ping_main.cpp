@@ -8,7 +8,6 @@
 #include <climits>
 #include <csignal>
 #include <cstdio>
-
 #include <cstdlib>
 
 #include "core/layout.hpp"
@@ -41,8 +40,12 @@ int main(int argc, char** argv) {
   std::string role = "both", transport = "profile";
   app.add_option("--role", role, "both (spawn a pong child), ping or pong")
       ->check(CLI::IsMember({"both", "ping", "pong"}));
+  // 0..232: Fast DDS' default port mapping has 233 domains; an explicit -1 must not silently
+  // mean "not set" (issue 13 §2).
   app.add_option("--domain", o.dds.domain_id,
-                 "DDS domain id (default: TONUS_DOMAIN_ID, else a free id leased on this host)");
+                 "DDS domain id 0..232 (default: TONUS_DOMAIN_ID, else a free id leased on this "
+                 "host)")
+      ->check(CLI::Range(0, 232));
   app.add_option("--profiles", o.dds.profiles_xml, "QoS profiles XML");
   app.add_option("--participant-profile", o.dds.participant_profile,
                  "participant profile (transport): tonus_participant_shm, "
@@ -52,7 +55,12 @@ int main(int argc, char** argv) {
   app.add_option("--samples", o.samples, "measured round trips");
   app.add_option("--warmup", o.warmup, "discarded round trips first");
   app.add_option("--period-ms", o.period_ms, "ms between pings (0 = back to back)");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;  // usage errors exit 2, as the services and the tonus tool do
+  }
   tonus::dds::DomainLease lease;  // held while measuring: no other run shares the domain
   try {
     if (app.count("--domain") == 0) {

@@ -214,6 +214,16 @@ TEST(CliInputChecks, BenchPipelineDomainIsRangeChecked) {
   ExpectRefused(Bin("tonus-bench") + " pipeline --domain 7x", {"--domain", "7x", "0..232"});
 }
 
+TEST(CliInputChecks, DdsPingDomainIsRangeChecked) {
+  ASSERT_EQ(RunCommand(Bin("tonus-dds-ping") + " --help").exit_code, 0);
+  for (const std::string bad : {"-1", "300", "7x"}) {
+    const Outcome o = RunCommand(Bin("tonus-dds-ping") + " --domain " + bad);
+    EXPECT_EQ(o.exit_code, 2) << bad << "\n" << o.err;
+    for (const std::string& m : {std::string("--domain"), bad, std::string("0 to 232")})
+      EXPECT_NE(o.err.find(m), std::string::npos) << "expected '" << m << "' in\n" << o.err;
+  }
+}
+
 // Issue 13 §4: the tool's usage errors exit with the code its help states (2), bad input with 1.
 TEST(CliInputChecks, UsageErrorsExitWithTheCodeTheHelpStates) {
   const Outcome help = RunCommand(Bin("tonus") + " --help");
