@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <utility>
 
 #include "robotsim/scenario.hpp"
 
@@ -220,6 +223,60 @@ TEST(RobotSimTest, NonSymmetricArmPerAxisDesignDivergesRetunerStaysStable) {
       "diverged %d\n",
       retuned.growth_ratio, 1e3 * retuned.min_delay_margin_s, retuned.fallback_steps,
       old.growth_ratio, old.diverged ? 1 : 0);
+}
+
+// Issue 12, closed loop in 3-D with the estimate's real lag (Arm3dLagScenario): vertical
+// stiffness 1000 -> 3000 N/m at 3.0 s, the retuner fed the arm's impedance 0.19 s late with the
+// planar calibration's z row (K_zz = 0, unmeasured), 30 ms loop delay. Today's retuner: bounded
+// and decaying on x, y and z, and no set it flags stability_ok is unstable for the true arm. The
+// pre-issue-12 options (no vertical floor: z at D_min; no lag term) in the same scenario diverge.
+TEST(RobotSimTest, Arm3dWithEstimateLagRetunerStableAndPreIssueLawDiverges) {
+  const ScenarioConfig today_cfg = Arm3dLagScenario(ControllerKind::kRetuned);
+  ScenarioConfig pre_cfg = today_cfg;
+  pre_cfg.retuner = PreIssue12Retuner(today_cfg.retuner);
+  const ScenarioResult today = RunScenario(today_cfg);
+  const ScenarioResult pre = RunScenario(pre_cfg);
+  const double t_loop = today_cfg.robot.loop_delay_s;
+
+  EXPECT_FALSE(today.diverged);
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_LT(today.axis_growth(axis), 0.5) << "axis " << axis;
+  }
+  EXPECT_EQ(today.unstable_ok_steps, 0);
+  EXPECT_GT(today.min_delay_margin_all_s, t_loop);
+  // The checked vertical range tops at floor + lag growth (2000 + 475 N/m) < 3000 N/m: the
+  // margin for the true arm dips below 1.5 T only while the estimate lags the stiffening
+  // (measured 97 ms, min 37.9 ms), and is >= 1.5 T once the estimate has caught up.
+  const double caught_up_s =
+      today_cfg.arm.stiffen_at_s + today_cfg.arm.stiffen_ramp_s + today_cfg.estimate_lag_s;
+  double below_s = 0.0, min_after_s = 1e9;
+  for (const ScenarioSample& smp : today.samples) {
+    if (smp.delay_margin_s < 1.5 * t_loop) below_s += today_cfg.robot.dt_s;
+    if (smp.t_s >= caught_up_s) min_after_s = std::min(min_after_s, smp.delay_margin_s);
+  }
+  EXPECT_LT(below_s, 0.2);
+  EXPECT_GE(min_after_s, 1.5 * t_loop);
+  // Pre-issue: z gets D_min, whose loop with a 3000 N/m vertical arm has T* < T; the retuner's
+  // own check (against the estimate, K_zz = 0) passes it.
+  EXPECT_TRUE(pre.diverged || pre.axis_growth(2) > 2.0) << pre.axis_growth(2);
+  EXPECT_LT(pre.min_delay_margin_s, t_loop);
+  EXPECT_GT(pre.unstable_ok_steps, 0);
+
+  if (const char* dir = std::getenv("TONUS_FIGURE_DIR")) {
+    WriteScenarioCsv(std::string(dir) + "/arm3d_lag_today.csv", today);
+    WriteScenarioCsv(std::string(dir) + "/arm3d_lag_pre_issue.csv", pre);
+  }
+  for (const auto& [name, r] :
+       {std::pair<const char*, const ScenarioResult*>{"today", &today}, {"pre-issue", &pre}}) {
+    std::printf(
+        "%-9s growth x %.3g y %.3g z %.3g | min T* stiff %.1f ms, all %.1f ms | ok-but-unstable "
+        "steps %d | fallback %d | diverged %d at %.3f s\n",
+        name, r->axis_growth(0), r->axis_growth(1), r->axis_growth(2), 1e3 * r->min_delay_margin_s,
+        1e3 * r->min_delay_margin_all_s, r->unstable_ok_steps, r->fallback_steps,
+        r->diverged ? 1 : 0, r->diverged_at_s);
+  }
+  std::printf("today: %.3f s below 1.5 T, min T* after %.2f s: %.1f ms\n", below_s, caught_up_s,
+              1e3 * min_after_s);
 }
 
 }  // namespace

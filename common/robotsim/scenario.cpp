@@ -1,11 +1,11 @@
 #include "robotsim/scenario.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
-
-#include <Eigen/Eigenvalues>
-#include <Eigen/Geometry>
 
 #include "core/csv.hpp"
 
@@ -14,7 +14,7 @@ namespace {
 
 Eigen::Vector3d Eigs(const Eigen::Matrix3d& a) {
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(0.5 * (a + a.transpose()),
-                                                         Eigen::EigenvaluesOnly)
+                                                        Eigen::EigenvaluesOnly)
       .eigenvalues();
 }
 
@@ -44,13 +44,41 @@ ScenarioConfig DefaultScenario(ControllerKind kind) {
   return c;
 }
 
+ScenarioConfig Arm3dLagScenario(ControllerKind kind) {
+  ScenarioConfig c = DefaultScenario(kind);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.5236, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  // Vertical (z) stiffness 1000 N/m relaxed, 3000 N/m stiff: issue 12's range. Horizontal as in
+  // the default scenario.
+  c.arm.k_relaxed = r * Eigen::Vector3d(250, 400, 1000).asDiagonal() * r.transpose();
+  c.arm.k_stiff = r * Eigen::Vector3d(1500, 3000, 3000).asDiagonal() * r.transpose();
+  // Reaches are not planar: 5 cm up on the outward move, 2 cm up in the excitation, so the
+  // vertical mode is excited like the others.
+  const Eigen::Vector3d p0 = c.arm.start, p1(0.3, 0.45, 0.05), p2(0.03, 0.45, 0.02);
+  c.arm.moves = {MinJerkMove{0.5, 1.0, p0, p1}, MinJerkMove{1.8, 1.0, p1, p0},
+                 MinJerkMove{3.8, 0.3, p0, p2}};
+  c.estimate_lag_s = 0.19;
+  c.estimate_planar = true;
+  c.fixed = kind == ControllerKind::kFixed ? FixedHighSet(c) : admittance::ParamSet{};
+  return c;
+}
+
+admittance::RetunerConfig PreIssue12Retuner(const admittance::RetunerConfig& shipped) {
+  admittance::RetunerConfig rc = shipped;
+  rc.unmeasured_stiffness_floor = 0.0;
+  rc.unmeasured_stiffness_min = 0.0;
+  rc.k_h_rate_max = 0.0;
+  rc.estimate_lag_s = 0.0;
+  rc.k_h_release_rate = 0.0;
+  rc.design_margin_headroom = 0.0;
+  return rc;
+}
+
 admittance::ParamSet FixedLowSet(const ScenarioConfig& c) {
   admittance::RetunerConfig rc = c.retuner;
   rc.stability.loop_delay_s = c.robot.loop_delay_s;
   const double k_relaxed_max = Eigs(c.arm.k_relaxed).maxCoeff();
-  const admittance::AxisTarget t =
-      admittance::LawForAxis(rc, k_relaxed_max, Eigs(c.arm.d_relaxed).minCoeff(),
-                             Eigs(c.arm.m_h).maxCoeff());
+  const admittance::AxisTarget t = admittance::LawForAxis(
+      rc, k_relaxed_max, Eigs(c.arm.d_relaxed).minCoeff(), Eigs(c.arm.m_h).maxCoeff());
   admittance::ParamSet s;
   s.m = t.m_d * Eigen::Matrix3d::Identity();
   s.d = t.d_d * Eigen::Matrix3d::Identity();
@@ -73,6 +101,8 @@ ScenarioResult RunScenario(const ScenarioConfig& config) {
   ScenarioResult res;
   res.samples.reserve(static_cast<size_t>(n));
   res.min_delay_margin_s = std::numeric_limits<double>::infinity();
+  res.min_delay_margin_all_s = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d early_axis = Eigen::Vector3d::Zero(), late_axis = Eigen::Vector3d::Zero();
   const Eigen::Matrix3d k_d = c.retuner.k_d * Eigen::Matrix3d::Identity();
   const Eigen::Vector3d x_d = c.robot.x0;
   double f2_sum = 0.0;
@@ -87,15 +117,23 @@ ScenarioResult RunScenario(const ScenarioConfig& config) {
     const Eigen::Vector3d f = HumanForce(arm, st.position, st.velocity, st.acceleration);
     int mode = -1;
     double margin = 0.0;
+    bool flagged_ok = false;
     if (retuner) {
       std::optional<admittance::ArmImpedance> est;
       if (i % est_every == 0) {
+        // The impedance the estimator shows now is the arm's of estimate_lag_s ago.
+        const ArmAt seen =
+            c.estimate_lag_s > 0.0 ? EvaluateArm(c.arm, std::max(0.0, t - c.estimate_lag_s)) : arm;
         admittance::ArmImpedance a;
         a.stamp_ns = now_ns;
         a.source_stamp_ns = now_ns;
-        a.k = arm.k;
-        a.d = arm.d;
-        a.m = arm.m;
+        a.k = seen.k;
+        if (c.estimate_planar) {
+          a.k.row(2).setZero();
+          a.k.col(2).setZero();
+        }
+        a.d = seen.d;
+        a.m = seen.m;
         a.valid = true;
         est = a;
       }
@@ -103,6 +141,7 @@ ScenarioResult RunScenario(const ScenarioConfig& config) {
       set.m = cmd.m_d;
       set.d = cmd.d_d;
       mode = static_cast<int>(cmd.mode);
+      flagged_ok = cmd.stability_ok;
       if (cmd.mode == admittance::Mode::kFallback) ++res.fallback_steps;
     }
     // Delay margin of the set in use against the true arm (same exact check as the retuner).
@@ -110,10 +149,12 @@ ScenarioResult RunScenario(const ScenarioConfig& config) {
     truth.k = arm.k;
     truth.d = arm.d;
     truth.m = arm.m;
-    const admittance::StabilityReport rep = admittance::CheckStability(
-        set.m, set.d, k_d, truth, c.retuner.stability);
+    const admittance::StabilityReport rep =
+        admittance::CheckStability(set.m, set.d, k_d, truth, c.retuner.stability);
     margin = rep.delay_margin_s;
     if (t >= c.arm.stiffen_at_s) res.min_delay_margin_s = std::min(res.min_delay_margin_s, margin);
+    res.min_delay_margin_all_s = std::min(res.min_delay_margin_all_s, margin);
+    if (flagged_ok && margin < c.robot.loop_delay_s) ++res.unstable_ok_steps;
 
     ScenarioSample s;
     s.t_s = t;
@@ -139,15 +180,22 @@ ScenarioResult RunScenario(const ScenarioConfig& config) {
     const double speed = st.velocity.norm();
     if (t >= c.early_from_s && t < c.early_to_s) {
       res.early_peak_speed_m_s = std::max(res.early_peak_speed_m_s, speed);
+      early_axis = early_axis.cwiseMax(st.velocity.cwiseAbs());
     }
     if (t >= c.late_from_s && t < c.late_to_s) {
       res.late_peak_speed_m_s = std::max(res.late_peak_speed_m_s, speed);
+      late_axis = late_axis.cwiseMax(st.velocity.cwiseAbs());
     }
     st = robot.Step(f, set.m, set.d, k_d, x_d);
     if (st.diverged) {
       res.diverged = true;
+      res.diverged_at_s = t + dt;
       break;  // safety stop
     }
+  }
+  for (int k = 0; k < 3; ++k) {
+    res.axis_growth(k) =
+        res.diverged ? std::numeric_limits<double>::infinity() : late_axis(k) / early_axis(k);
   }
   res.relaxed_rms_force_n = f_count > 0 ? std::sqrt(f2_sum / f_count) : 0.0;
   res.growth_ratio = res.diverged ? std::numeric_limits<double>::infinity()
