@@ -23,7 +23,7 @@ plot today u 1:(abs($5)) w l lc rgb "#1f77b4" t "today: x", \
 set ylabel "|v_i| pre-issue [m/s]"
 plot pre u 1:(abs($5)) w l lc rgb "#1f77b4" t "pre-issue options: x", \
      pre u 1:(abs($6)) w l lc rgb "#2ca02c" t "pre-issue: y", \
-     pre u 1:(abs($7)) w l lw 1.5 lc rgb "#d62728" t "pre-issue: z (D_min, safety stop at 5 m/s)"
+     pre u 1:(abs($7)) w l lw 1.5 lc rgb "#d62728" t "pre-issue: z (D_{min}, safety stop at 5 m/s)"
 unset logscale y
 set yrange [0:*]
 set ylabel "D_d eigenvalues [N s/m]"

@@ -256,6 +256,14 @@ TEST(RobotSimTest, Arm3dWithEstimateLagRetunerStableAndPreIssueLawDiverges) {
   }
   EXPECT_LT(below_s, 0.2);
   EXPECT_GE(min_after_s, 1.5 * t_loop);
+  // What the lag term buys: without it (k_h_rate_max = 0) sets flagged stability_ok have T* < T
+  // for the true arm while the estimate lags (measured 60 steps, min 26.9 ms; the transient is
+  // too short to diverge here).
+  ScenarioConfig no_lag_term_cfg = today_cfg;
+  no_lag_term_cfg.retuner.k_h_rate_max = 0.0;
+  const ScenarioResult no_lag_term = RunScenario(no_lag_term_cfg);
+  EXPECT_GT(no_lag_term.unstable_ok_steps, 0);
+  EXPECT_LT(no_lag_term.min_delay_margin_all_s, t_loop);
   // Pre-issue: z gets D_min, whose loop with a 3000 N/m vertical arm has T* < T; the retuner's
   // own check (against the estimate, K_zz = 0) passes it.
   EXPECT_TRUE(pre.diverged || pre.axis_growth(2) > 2.0) << pre.axis_growth(2);
@@ -275,6 +283,8 @@ TEST(RobotSimTest, Arm3dWithEstimateLagRetunerStableAndPreIssueLawDiverges) {
         1e3 * r->min_delay_margin_all_s, r->unstable_ok_steps, r->fallback_steps,
         r->diverged ? 1 : 0, r->diverged_at_s);
   }
+  std::printf("today without the lag term: min T* %.1f ms, ok-but-unstable steps %d\n",
+              1e3 * no_lag_term.min_delay_margin_all_s, no_lag_term.unstable_ok_steps);
   std::printf("today: %.3f s below 1.5 T, min T* after %.2f s: %.1f ms\n", below_s, caught_up_s,
               1e3 * min_after_s);
 }
