@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -269,6 +270,10 @@ TEST(RobotSimTest, Arm3dWithEstimateLagRetunerStableAndPreIssueLawDiverges) {
   EXPECT_TRUE(pre.diverged || pre.axis_growth(2) > 2.0) << pre.axis_growth(2);
   EXPECT_LT(pre.min_delay_margin_s, t_loop);
   EXPECT_GT(pre.unstable_ok_steps, 0);
+
+  ScenarioConfig bad = today_cfg;
+  bad.estimate_lag_s = -0.01;
+  EXPECT_THROW(RunScenario(bad), std::runtime_error);
 
   if (const char* dir = std::getenv("TONUS_FIGURE_DIR")) {
     WriteScenarioCsv(std::string(dir) + "/arm3d_lag_today.csv", today);

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "core/csv.hpp"
 
@@ -92,6 +94,11 @@ admittance::ParamSet FixedHighSet(const ScenarioConfig& c) {
 ScenarioResult RunScenario(const ScenarioConfig& config) {
   ScenarioConfig c = config;
   c.retuner.stability.loop_delay_s = c.robot.loop_delay_s;
+  if (!(c.estimate_lag_s >= 0.0 && c.estimate_lag_s <= c.duration_s)) {
+    throw std::runtime_error("scenario.estimate_lag_s = " + std::to_string(c.estimate_lag_s) +
+                             " s: must be in [0, duration_s = " + std::to_string(c.duration_s) +
+                             "]");
+  }
   AdmittanceRobot robot(c.robot);
   std::optional<admittance::Retuner> retuner;
   if (c.controller == ControllerKind::kRetuned) retuner.emplace(c.retuner);
