@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <map>
 #include <stdexcept>
 #include <thread>
 
@@ -19,7 +20,7 @@ bool Exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0;
 }
 
-// Rows in a CSV file (lines minus the header); the monitor writes one line per sample.
+// Lines in a CSV file (the header included); the monitor writes one line per sample.
 std::size_t Lines(const std::string& path) {
   std::ifstream in(path);
   std::size_t n = 0;
@@ -180,16 +181,43 @@ int PipelineRun::StopSubscribers() {
   // The chain drains after the replay: wait until the monitor's files stop growing (nothing new
   // for 3 s; the lossless replay has already waited for every acknowledgement of its writers).
   if (monitor_ && monitor_->Running()) {
+    // Event, not only quiet time: the monitor must also hold at least what each upstream service
+    // says (status topic, 1 Hz) it published. A stalled-then-resumed chain can pause for more
+    // than 3 s while reliable repairs catch up; stopping the monitor then loses what is in flight.
+    const std::vector<std::pair<const char*, const char*>> topics = {
+        {"posture", "posture"},
+        {"coactivation", "coactivation"},
+        {"stiffness", "stiffness"},
+        {"impedance", "damping"}};
     std::size_t last = 0;
     int quiet_polls = 0;
+    bool caught_up = false;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (quiet_polls < 6 && std::chrono::steady_clock::now() < deadline) {
+    while (!(quiet_polls >= 6 && caught_up) && std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      // Only processes still running count (a killed service's last status may name samples
+      // that never left it; a restarted one reports its own counts under a new pid).
+      std::map<std::string, pid_t> running;
+      for (auto& [name, p] : services_)
+        if (p->Running()) running[name] = p->pid();
+      std::map<std::string, uint64_t> published;
+      for (const auto& st : Statuses(false)) {
+        const auto r = running.find(st.process.Str());
+        if (r != running.end() && static_cast<pid_t>(st.pid) == r->second)
+          published[st.process.Str()] = st.published;
+      }
       std::size_t now = 0;
+      caught_up = true;
       // Replay-driven topics only: the retuner's admittance commands are on its own clock and
       // never stop while it runs.
-      for (const char* t : {"posture", "coactivation", "stiffness", "impedance"})
-        now += Lines(MonitorCsv(t));
+      for (const auto& [csv, service] : topics) {
+        const std::size_t lines = Lines(MonitorCsv(csv));  // header + one line per sample
+        now += lines;
+        const std::size_t rows = lines > 0 ? lines - 1 : 0;
+        const auto it = published.find(service);
+        // Lossless runs only: at live QoS a subscriber may legitimately miss samples.
+        if (options_.lossless && it != published.end() && rows < it->second) caught_up = false;
+      }
       quiet_polls = now == last ? quiet_polls + 1 : 0;
       last = now;
     }
