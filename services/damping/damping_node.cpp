@@ -79,6 +79,7 @@ std::size_t DampingNode::ProcessPending() {
       std::string why;
       if (a.IsValid(&why)) {
         arm_ = a;
+        calibration_applied_ = true;
         spdlog::info("arm lengths from calibration version {}: l_u {} l_l {} l_h {} m", c.version,
                      a.upper_arm_length, a.forearm_length, a.hand_length);
       } else {
@@ -100,8 +101,15 @@ std::size_t DampingNode::ProcessPending() {
     pending_.Insert(s);
   };
   if (lossless_) {
-    // Lossless replay: wait for the pairing inputs however long it takes, leaving stiffness
-    // samples in the middleware's keep-all history while the hold queue is full.
+    // Lossless replay: the output must not depend on when the calibration's arm arrived (the
+    // stiffness service waits for a calibration too), so no stiffness is taken before one did.
+    if (calibration_sub_ && !calibration_applied_) {
+      if (!waiting_logged_) spdlog::info("lossless: waiting for a calibration on its topic");
+      waiting_logged_ = true;
+      return published_this_call_;
+    }
+    // Then wait for the pairing inputs however long it takes, leaving stiffness samples in the
+    // middleware's keep-all history while the hold queue is full.
     Release(false);
     msg::ArmStiffness s;
     while (pending_.size() < pending_.capacity() && stiffness_sub_->Take(&s)) {

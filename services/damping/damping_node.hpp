@@ -78,6 +78,8 @@ class DampingNode {
   service::StampRing<msg::ArmStiffness> pending_;
   int64_t newest_stiffness_stamp_ = 0;
   bool lossless_ = false;  // backpressure endpoints (--lossless): never time a pairing out
+  bool calibration_applied_ = false;  // an arm from the calibration topic is in use
+  bool waiting_logged_ = false;
   DampingNodeCounters counters_;
   std::size_t published_this_call_ = 0;
 };
