@@ -236,20 +236,9 @@ void PostureNode::FeedHold(HoldWindow* w, const msg::ImuSample& s) {
     w->complete = false;
     w->start_ns = s.stamp_ns;
   }
-  if (w->complete || s.stamp_ns < w->start_ns) return;
-  if (static_cast<double>(s.stamp_ns - w->start_ns) >= config_.hold_s * 1e9) {
-    w->complete = true;
-    return;
-  }
-  if (!UnitQuaternion(s.orientation, core::kUnitQuaternionTolerance) ||
-      w->samples.size() >= w->samples.capacity()) {
-    ++counters_.hold_samples_rejected;
-    return;
-  }
-  posture::ArmbandSample a;
-  a.stamp_ns = s.stamp_ns;
-  a.orientation = s.orientation;
-  w->samples.push_back(a);
+  // ceil: an integer offset d satisfies d >= hold_s * 1e9 exactly when d >= ceil(hold_s * 1e9).
+  const int64_t end = w->start_ns + static_cast<int64_t>(std::ceil(config_.hold_s * 1e9));
+  if (!AppendToWindow(w, end, s)) return;
   const Eigen::Vector3d accel(s.accel[0], s.accel[1], s.accel[2]);
   if (accel.allFinite() && accel.squaredNorm() > 0.0) {
     w->accel_sum += accel;
@@ -269,20 +258,25 @@ void PostureNode::FeedCheck(HoldWindow* w, const HoldWindow& hold, const msg::Im
     w->complete = false;
     w->start_ns = begin;
   }
-  if (w->complete || s.stamp_ns < begin) return;
-  if (s.stamp_ns >= end) {
+  AppendToWindow(w, end, s);
+}
+
+bool PostureNode::AppendToWindow(HoldWindow* w, int64_t end_ns, const msg::ImuSample& s) {
+  if (w->complete || s.stamp_ns < w->start_ns) return false;
+  if (s.stamp_ns >= end_ns) {
     w->complete = true;
-    return;
+    return false;
   }
   if (!UnitQuaternion(s.orientation, core::kUnitQuaternionTolerance) ||
       w->samples.size() >= w->samples.capacity()) {
     ++counters_.hold_samples_rejected;
-    return;
+    return false;
   }
   posture::ArmbandSample a;
   a.stamp_ns = s.stamp_ns;
   a.orientation = s.orientation;
   w->samples.push_back(a);
+  return true;
 }
 
 namespace {

@@ -179,6 +179,10 @@ class PostureNode {
   void TryCalibrate();
   // Check window: the samples at the check posture, [hold start + start_s, + end_s).
   void FeedCheck(HoldWindow* w, const HoldWindow& hold, const msg::ImuSample& s);
+  // The part both windows share: s is kept when inside [w->start_ns, end_ns), a unit quaternion
+  // and within capacity (else counted as rejected); the first sample at or after end_ns
+  // completes the window. True when s was kept.
+  bool AppendToWindow(HoldWindow* w, int64_t end_ns, const msg::ImuSample& s);
   // The check of `fit` (the hold's) at the check posture: "" when passed, else the problem
   // (values and bounds); fills last_check_.
   std::string AxisCheck(const posture::CalibrationSummary& fit);
