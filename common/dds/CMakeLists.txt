@@ -1,7 +1,7 @@
 # Middleware layer (spec §3): typed transport over the plain messages; Fast DDS inside only.
 tonus_library(NAME tonus_dds
   SOURCES config.cpp transport.cpp cdr.cpp convert.cpp in_memory_transport.cpp
-          fastdds_transport.cpp ping.cpp domain_lease.cpp
+          fastdds_transport.cpp fastdds_log.cpp ping.cpp domain_lease.cpp
   DEPS tonus_messages tonus_idl_fastdds fastrtps fastcdr Threads::Threads)
 
 # tonus-dds-ping (build/bin): one-hop round-trip latency, spawns its own pong peer.
@@ -42,7 +42,8 @@ unset(CMAKE_REQUIRED_FLAGS)
 unset(CMAKE_REQUIRED_LINK_OPTIONS)
 if(TONUS_HAS_ASAN)
   add_executable(dds_transport_destroy_order_asan transport_test.cpp config.cpp transport.cpp
-                 cdr.cpp convert.cpp in_memory_transport.cpp fastdds_transport.cpp domain_lease.cpp)
+                 cdr.cpp convert.cpp in_memory_transport.cpp fastdds_transport.cpp fastdds_log.cpp
+                 domain_lease.cpp)
   target_compile_options(dds_transport_destroy_order_asan PRIVATE ${TONUS_WARNINGS}
                          -fsanitize=address -fno-omit-frame-pointer -O1 -g)
   target_link_options(dds_transport_destroy_order_asan PRIVATE -fsanitize=address)

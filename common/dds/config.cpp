@@ -73,7 +73,16 @@ bool DdsConfig::IsValid(std::string* why) const {
   if (!(lease_duration_s >= 0.0) || lease_duration_s > 86400.0)
     return fail("dds.lease_duration_s = " + std::to_string(lease_duration_s) +
                 " must be in [0, 86400] (0 = the participant profile's)");
+  if (shm_healthy_check_timeout_ms > 3600000u)
+    return fail(
+        "dds.shm_healthy_check_timeout_ms = " + std::to_string(shm_healthy_check_timeout_ms) +
+        " must be in [0, 3600000] ms (0 = Fast DDS's default)");
   return true;
+}
+
+void MakeLossless(DdsConfig* config) {
+  config->lease_duration_s = kLosslessLeaseDurationS;
+  config->shm_healthy_check_timeout_ms = kLosslessShmHealthyCheckMs;
 }
 
 void ApplyEnvironment(DdsConfig* config) {

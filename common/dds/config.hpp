@@ -22,6 +22,13 @@ TransportKind ParseTransportKind(const std::string& text);
 const char* ToString(TransportKind kind);
 
 inline constexpr double kLosslessLeaseDurationS = 120.0;  // s
+// ms. Fast DDS's shared-memory watchdog declares a port dead when a listener waiting on it has
+// not ticked for its healthy-check timeout (1 s by default), and the writers then drop what is
+// queued and regenerate the port. A SIGSTOPped (or swapped-out) subscriber looks exactly like
+// that, and a regeneration racing the subscriber's own left it deaf for good (CI, stop 7: the
+// monitor took nothing more after a 25 s stall). Lossless runs promise to survive a stall as
+// long as a write may block (60 s, the lossless writer profiles), so the watchdog waits longer.
+inline constexpr uint32_t kLosslessShmHealthyCheckMs = 90000;
 
 struct DdsConfig {
   int domain_id = 0;         // DDS domain id, 0..232 (RTPS default port mapping)
@@ -43,9 +50,19 @@ struct DdsConfig {
   // set kLosslessLeaseDurationS: a subscriber stalled for a few seconds must hold the writers
   // back, not be dropped (docs/dds.md, "Stalled subscribers").
   double lease_duration_s = 0.0;
+  // ms, shared-memory port healthy-check timeout (see kLosslessShmHealthyCheckMs); 0 = Fast
+  // DDS's default (1000 ms). Applies to every shared-memory transport of the participant.
+  uint32_t shm_healthy_check_timeout_ms = 0;
 
   bool IsValid(std::string* why) const;
 };
+
+// The lossless settings every participant of a lossless run needs, also a test's or a tool's own
+// (docs/dds.md, "Stalled subscribers"): the long lease, and the long shared-memory healthy check
+// (a port takes the timeout of the process that created it, and the first participant on the
+// host creates the shared discovery port: one participant with the default 1 s is enough for a
+// stalled subscriber's ports to be given up).
+void MakeLossless(DdsConfig* config);
 
 // Overrides fields from the environment: TONUS_DOMAIN_ID (integer), TONUS_DDS_PROFILES (path),
 // TONUS_DDS_TRANSPORT (profile|shm|udp|both). Throws std::invalid_argument on a malformed value.

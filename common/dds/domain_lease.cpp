@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <mutex>
@@ -32,6 +33,18 @@ int ParseEnvInt(const char* name, int fallback) {
 std::string DomainLockDir() {
   const char* env = std::getenv("TONUS_DOMAIN_LOCK_DIR");
   return env != nullptr && *env != '\0' ? env : "/tmp/tonus-dds-domains";
+}
+
+int RemoveShmPortsOfDomain(int domain) {
+  // RTPS default port mapping (PB 7400, DG 250): every port of a domain lies in this range.
+  const int first = 7400 + 250 * domain, last = first + 249;
+  int removed = 0;
+  for (int port = first; port <= last; ++port)
+    for (const char* suffix : {"", "_el", "_sl"}) {
+      const std::string path = "/dev/shm/fastrtps_port" + std::to_string(port) + suffix;
+      if (std::remove(path.c_str()) == 0) ++removed;
+    }
+  return removed;
 }
 
 DomainLease DomainLease::Acquire(int count, int first, int last) {
@@ -64,6 +77,7 @@ DomainLease DomainLease::Acquire(int count, int first, int last) {
     }
     if (ok) {
       lease.base_ = base;
+      for (int i = 0; i < count; ++i) RemoveShmPortsOfDomain(base + i);
       return lease;
     }
   }

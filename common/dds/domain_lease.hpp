@@ -44,6 +44,14 @@ class DomainLease {
 
 std::string DomainLockDir();
 
+// Removes Fast DDS's shared-memory port files (/dev/shm/fastrtps_port<P>, _el, _sl) of the RTPS
+// port range of `domain` (7400 + 250 domain .. + 249). Only for a domain this process holds a
+// lease on (Acquire calls it for every id it leases): a killed process leaves its ports behind,
+// and the next participant to take the same port id reuses the old port with the old settings
+// (its 1 s shared-memory healthy check, docs/dds.md "Stalled subscribers and shared memory").
+// Returns how many files were removed.
+int RemoveShmPortsOfDomain(int domain);
+
 // The domain a test uses: TONUS_TEST_DOMAIN_BASE + offset when the ctest wrapper set it (offset
 // must be < TONUS_TEST_DOMAIN_COUNT), else offset into a block of 16 this process leases once
 // and holds until it exits. Throws std::runtime_error on a bad offset or environment.

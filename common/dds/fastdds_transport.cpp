@@ -36,6 +36,7 @@
 #include "ProcessStatus_PubSubTypes.h"
 #include "RobotState_PubSubTypes.h"
 #include "dds/convert.hpp"
+#include "dds/fastdds_log.hpp"
 
 namespace tonus::dds {
 
@@ -302,6 +303,7 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
   impl_->config = config;
   impl_->state = state();
   LoadProfilesOnce(config.profiles_xml);
+  InstallFastDdsLogOnce();
   auto* factory = fdds::DomainParticipantFactory::get_instance();
 
   fdds::DomainParticipantQos pqos = fdds::PARTICIPANT_QOS_DEFAULT;
@@ -329,6 +331,16 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
       auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
       for (const auto& ip : config.interface_whitelist) udp->interfaceWhiteList.emplace_back(ip);
       t.user_transports.push_back(udp);
+    }
+  }
+  if (config.shm_healthy_check_timeout_ms > 0) {
+    // The descriptors from the XML are shared with the profile registry: replace, not modify.
+    for (auto& descriptor : pqos.transport().user_transports) {
+      const auto shm = std::dynamic_pointer_cast<frtps::SharedMemTransportDescriptor>(descriptor);
+      if (!shm) continue;
+      auto copy = std::make_shared<frtps::SharedMemTransportDescriptor>(*shm);
+      copy->healthy_check_timeout_ms(config.shm_healthy_check_timeout_ms);
+      descriptor = copy;
     }
   }
   if (config.flow_max_bytes_per_period > 0) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <fstream>
 #include <random>
 #include <thread>
 #include <vector>
@@ -99,6 +100,36 @@ TEST(DdsConfig, ValidatesEveryField) {
   c.flow_period_ms = 0;
   EXPECT_FALSE(c.IsValid(&why));
   EXPECT_NE(why.find("flow_period_ms"), std::string::npos);
+  c = DdsConfig();
+  c.shm_healthy_check_timeout_ms = 3600001;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("dds.shm_healthy_check_timeout_ms = 3600001"), std::string::npos) << why;
+}
+
+TEST(DdsConfig, LosslessOutlastsTheStallItPromisesToSurvive) {
+  DdsConfig c;
+  MakeLossless(&c);
+  std::string why;
+  EXPECT_TRUE(c.IsValid(&why)) << why;
+  // A lossless writer blocks for up to 60 s (the lossless writer profiles' max_blocking_time):
+  // neither the lease nor the shared-memory watchdog may give the stalled reader up before.
+  EXPECT_GT(c.lease_duration_s, 60.0);
+  EXPECT_GT(c.shm_healthy_check_timeout_ms, 60000u);
+}
+
+TEST(DomainLease, RemovesLeftoverShmPortsOfTheGivenDomainOnly) {
+  const DomainLease lease = DomainLease::Acquire(2);
+  auto port_file = [](int domain, const char* suffix) {
+    return "/dev/shm/fastrtps_port" + std::to_string(7400 + 250 * domain + 17) + suffix;
+  };
+  for (const std::string& path :
+       {port_file(lease.at(0), ""), port_file(lease.at(0), "_el"), port_file(lease.at(1), "")})
+    std::ofstream(path) << "left over by a killed process";
+  EXPECT_EQ(RemoveShmPortsOfDomain(lease.at(0)), 2);
+  EXPECT_FALSE(std::ifstream(port_file(lease.at(0), "")).good());
+  EXPECT_FALSE(std::ifstream(port_file(lease.at(0), "_el")).good());
+  EXPECT_TRUE(std::ifstream(port_file(lease.at(1), "")).good());  // the other domain's stays
+  EXPECT_EQ(RemoveShmPortsOfDomain(lease.at(1)), 1);
 }
 
 TEST(DdsConfig, EnvironmentOverrides) {
@@ -337,6 +368,19 @@ TEST(FastDdsTransport, EveryParticipantProfileCreates) {
     c.profiles_xml = kProfiles;
     c.participant_profile = p;
     EXPECT_NO_THROW(FastDdsTransport t(c)) << p;
+  }
+}
+
+TEST(FastDdsTransport, LosslessParticipantOfEveryProfileCreatesAndDelivers) {
+  std::mt19937_64 rng(2024);
+  for (const char* p : {kParticipantShm, kParticipantBoth}) {
+    DdsConfig c;
+    c.domain_id = TestDomain(0);
+    c.profiles_xml = kProfiles;
+    c.participant_profile = p;
+    MakeLossless(&c);  // replaces the profile's shared-memory descriptor by a copy
+    FastDdsTransport t(c);
+    ExpectLiveRoundTrip<msg::ArmStiffness>(t, rng, kProfileReplayLossless);
   }
 }
 

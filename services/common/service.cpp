@@ -54,8 +54,9 @@ dds::DdsConfig ServiceContext::MakeDdsConfig() const {
   if (!flags_.participant_profile.empty()) config.participant_profile = flags_.participant_profile;
   if (flags_.transport != "profile") config.transport = dds::ParseTransportKind(flags_.transport);
   // Lossless: a subscriber stalled for seconds must hold the writers back, not be dropped when
-  // the 3 s discovery lease of the profiles expires (docs/dds.md, "Stalled subscribers").
-  if (flags_.lossless) config.lease_duration_s = dds::kLosslessLeaseDurationS;
+  // the 3 s discovery lease of the profiles expires, nor have its shared-memory ports given up
+  // by Fast DDS's 1 s watchdog (docs/dds.md, "Stalled subscribers").
+  if (flags_.lossless) dds::MakeLossless(&config);
   std::string why;
   if (!config.IsValid(&why)) throw std::invalid_argument("dds: " + why);
   return config;

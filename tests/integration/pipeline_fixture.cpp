@@ -1,5 +1,6 @@
 #include "pipeline_fixture.hpp"
 
+#include <cstdlib>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -89,6 +90,9 @@ PipelineRun::PipelineRun(const std::string& name, const PipelineOptions& options
   dds_config.profiles_xml = std::string(TONUS_SOURCE_DIR) + "/deploy/qos/tonus_profiles.xml";
   dds_config.participant_profile = options_.participant_profile;
   dds_config.participant_name = "tonus_test_status";
+  // Created before any process, so it creates the host's shared discovery port: with the
+  // default 1 s healthy check, Fast DDS would give up the ports of a stalled subscriber.
+  if (options_.lossless) dds::MakeLossless(&dds_config);
   status_transport_ = std::make_unique<dds::FastDdsTransport>(dds_config);
   dds::EndpointOptions status;
   status.queue_capacity = 8192;
@@ -116,7 +120,8 @@ PipelineRun::~PipelineRun() {
     if (!bad.empty()) ADD_FAILURE() << Logs();
   }
   const ::testing::UnitTest* unit = ::testing::UnitTest::GetInstance();
-  if (unit->Passed() && !::testing::Test::HasFailure())
+  const char* keep = std::getenv("TONUS_KEEP_RUN_DIR");  // 1: keep the logs of a passing run too
+  if (unit->Passed() && !::testing::Test::HasFailure() && !(keep && std::string(keep) == "1"))
     launch::RemoveTree(dir_);
   else
     std::fprintf(stderr, "PipelineRun: kept %s for inspection\n", dir_.c_str());
