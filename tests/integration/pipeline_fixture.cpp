@@ -1,10 +1,10 @@
 #include "pipeline_fixture.hpp"
 
-#include <cstdlib>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <stdexcept>

@@ -44,7 +44,11 @@ TEST(StalledSubscriber, SigstopOf6And25SecondsLosesNothing) {
         << run.Logs();
     ASSERT_TRUE(run.Monitor()->Signal(SIGSTOP));
     std::this_thread::sleep_for(std::chrono::seconds(stall_s));  // the stall itself
-    ASSERT_TRUE(run.Monitor()->Signal(SIGCONT));
+    const bool resumed = run.Monitor()->Signal(SIGCONT);
+    ASSERT_TRUE(resumed) << "the monitor ended during the " << stall_s << " s stall (exit "
+                         << run.Monitor()->Wait(std::chrono::milliseconds(0)).value_or(-999)
+                         << ")\n"
+                         << run.Logs();
   }
   ASSERT_EQ(run.WaitReplay(), 0) << run.Logs();
   ASSERT_EQ(run.StopSubscribers(), 0) << run.Logs();
