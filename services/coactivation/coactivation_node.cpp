@@ -256,20 +256,28 @@ std::size_t CoactivationNode::ProcessPending() {
   return published_this_call_;
 }
 
-int CoactivationNode::Run(service::ShutdownFlag shutdown) {
+int CoactivationNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* counts) {
+  const auto report = [&] {
+    if (counts != nullptr)
+      counts->Set(counters_.received, counters_.published,
+                  counters_.published - counters_.published_valid, counters_.publish_failures);
+  };
   while (!shutdown.requested()) {
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
     ProcessPending();
+    report();
     service::LogStatusEvents(transport_, "coactivation");
   }
+  report();
   if (!processor_ && !mvc_failed_ && config_.mvc_mode == MvcMode::kWindow)
     spdlog::warn(
         "coactivation: stopped before the MVC window ended ({} samples buffered, "
         "nothing published)",
         buffer_.size());
-  spdlog::info("coactivation: {} samples in, {} published ({} valid), {} failures",
-               counters_.received, counters_.published, counters_.published_valid,
-               counters_.publish_failures);
+  spdlog::log(counters_.publish_failures > 0 ? spdlog::level::warn : spdlog::level::info,
+              "coactivation: {} samples in, {} published ({} valid), {} publish failures",
+              counters_.received, counters_.published, counters_.published_valid,
+              counters_.publish_failures);
   return 0;
 }
 

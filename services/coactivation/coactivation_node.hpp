@@ -81,7 +81,9 @@ class CoactivationNode {
                    const dds::EndpointOptions& endpoint);
 
   // Worker loop until shutdown. Returns 0.
-  int Run(service::ShutdownFlag shutdown);
+  // Worker loop until shutdown; returns 0. `counts` (may be null): inputs = EMG samples taken,
+  // outputs = published, invalid = published with valid = false, failures = writes refused.
+  int Run(service::ShutdownFlag shutdown, service::NodeCounts* counts = nullptr);
   // Takes every queued EMG sample and publishes what follows. Returns messages published.
   std::size_t ProcessPending();
 

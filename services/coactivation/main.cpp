@@ -15,6 +15,6 @@ int main(int argc, char** argv) {
         auto transport = ctx.MakeTransport();
         tonus::coactivation_service::CoactivationNode node(
             config, *transport, ctx.Endpoint<tonus::msg::EmgSample>(1024));
-        return node.Run(ctx.shutdown());
+        return node.Run(ctx.shutdown(), &ctx.node_counts());
       });
 }

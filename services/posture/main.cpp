@@ -55,6 +55,6 @@ int main(int argc, char** argv) {
         auto transport = ctx.MakeTransport();
         tonus::posture_service::PostureNode node(config, *transport,
                                                  ctx.Endpoint<tonus::msg::ImuSample>(1024));
-        return node.Run(ctx.shutdown());
+        return node.Run(ctx.shutdown(), &ctx.node_counts());
       });
 }

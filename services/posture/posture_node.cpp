@@ -701,10 +701,16 @@ std::size_t PostureNode::Flush() {
   return published_this_call_;
 }
 
-int PostureNode::Run(service::ShutdownFlag shutdown) {
+int PostureNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* counts) {
+  const auto report = [&] {
+    if (counts != nullptr)
+      counts->Set(counters_.imu_received + counters_.robot_received, counters_.published,
+                  counters_.published - counters_.published_valid, counters_.publish_failures);
+  };
   while (!shutdown.requested()) {
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
     ProcessPending();
+    report();
     const int64_t now = service::SteadyNowNs();
     const int64_t limit = backpressure_ ? kPendingWallLimitBackpressureNs : kPendingWallLimitNs;
     if (pending_.count > 0 && now - pending_.At(0).arrived_steady_ns > limit) {
@@ -720,12 +726,16 @@ int PostureNode::Run(service::ShutdownFlag shutdown) {
     service::LogStatusEvents(transport_, "posture");
   }
   Flush();
-  spdlog::info(
-      "posture: {} IMU samples ({} upper, {} forearm), {} robot states; {} published "
-      "({} valid); calibrations {} of {} attempts; {} forced pairings",
-      counters_.imu_received, counters_.upper_samples, counters_.forearm_samples,
-      counters_.robot_received, counters_.published, counters_.published_valid,
-      counters_.calibrations_applied, counters_.calibration_attempts, counters_.forced_pairings);
+  report();
+  // Publish failures: writes DDS refused (under --lossless, blocked past max_blocking_time).
+  spdlog::log(counters_.publish_failures > 0 ? spdlog::level::warn : spdlog::level::info,
+              "posture: {} IMU samples ({} upper, {} forearm), {} robot states; {} published "
+              "({} valid), {} publish failures; calibrations {} of {} attempts; {} forced "
+              "pairings",
+              counters_.imu_received, counters_.upper_samples, counters_.forearm_samples,
+              counters_.robot_received, counters_.published, counters_.published_valid,
+              counters_.publish_failures, counters_.calibrations_applied,
+              counters_.calibration_attempts, counters_.forced_pairings);
   return 0;
 }
 

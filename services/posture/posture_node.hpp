@@ -135,7 +135,10 @@ class PostureNode {
   PostureNode(const PostureNodeConfig& config, dds::Transport& transport,
               const dds::EndpointOptions& endpoint);
 
-  int Run(service::ShutdownFlag shutdown);  // worker loop until shutdown; returns 0
+  // Worker loop until shutdown; returns 0. `counts` (may be null) gets the node-level counts
+  // for the status topic: inputs = IMU samples + robot states taken, outputs = published,
+  // invalid = published with valid = false, failures = writes DDS refused.
+  int Run(service::ShutdownFlag shutdown, service::NodeCounts* counts = nullptr);
   // Takes everything queued (robot states first, then IMU) and publishes every upper sample
   // whose pairing is final. Returns messages published.
   std::size_t ProcessPending();

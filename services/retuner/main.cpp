@@ -73,6 +73,6 @@ int main(int argc, char** argv) {
         spdlog::info("retuner: {} Hz steps, command every {} steps, loop delay {} s",
                      config.servo_rate_hz, config.publish_every,
                      config.retuner.stability.loop_delay_s);
-        return node.Run(ctx.shutdown());
+        return node.Run(ctx.shutdown(), &ctx.node_counts());
       });
 }

@@ -275,7 +275,12 @@ double RetunerNode::SegmentPassivity(const PublishedSet& a, const PublishedSet& 
   return std::min(MinEig(a.d - half_rate), MinEig(b.d - half_rate));
 }
 
-int RetunerNode::Run(service::ShutdownFlag shutdown) {
+int RetunerNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* counts) {
+  const auto report = [&] {
+    if (counts != nullptr)
+      counts->Set(counters_.impedances, counters_.published, counters_.unstable_published,
+                  counters_.publish_failures);
+  };
   using clock = std::chrono::steady_clock;
   const auto period =
       std::chrono::nanoseconds(static_cast<int64_t>(std::llround(1e9 / config_.servo_rate_hz)));
@@ -289,16 +294,20 @@ int RetunerNode::Run(service::ShutdownFlag shutdown) {
       next = now;
     }
     Tick(std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count());
+    report();
   }
   publisher_->WaitForAcknowledgments(std::chrono::milliseconds(200));
-  spdlog::info(
-      "steps {}, published {}, impedances {} ({} superseded), deadline events {}, lost events {}, "
+  report();
+  spdlog::log(
+      counters_.publish_failures > 0 ? spdlog::level::warn : spdlog::level::info,
+      "steps {}, published {} ({} publish failures), impedances {} ({} superseded), deadline "
+      "events {}, lost events {}, "
       "overruns {}, unstable steps {}, limited segments {} (unstable {}), min segment passivity {} "
       "N s/m",
-      counters_.steps, counters_.published, counters_.impedances, counters_.impedances_skipped,
-      counters_.deadline_events, counters_.lost_events, counters_.overruns,
-      counters_.unstable_steps, counters_.segment_limited, counters_.unstable_published,
-      counters_.min_segment_passivity);
+      counters_.steps, counters_.published, counters_.publish_failures, counters_.impedances,
+      counters_.impedances_skipped, counters_.deadline_events, counters_.lost_events,
+      counters_.overruns, counters_.unstable_steps, counters_.segment_limited,
+      counters_.unstable_published, counters_.min_segment_passivity);
   return 0;
 }
 

@@ -61,7 +61,10 @@ class RetunerNode {
               const dds::EndpointOptions& endpoint);
 
   // Timer loop at servo_rate_hz on the steady clock (sleep_until) until shutdown; returns 0.
-  int Run(service::ShutdownFlag shutdown);
+  // Servo loop until shutdown; returns 0. `counts` (may be null): inputs = impedance samples
+  // taken, outputs = commands published, invalid = published sets that failed the stability
+  // check (held-back segments), failures = writes DDS refused.
+  int Run(service::ShutdownFlag shutdown, service::NodeCounts* counts = nullptr);
   // One servo step at now_ns (steady clock, ns): takes the events and samples queued so far
   // (their arrival time = now_ns), steps the retuner, publishes every publish_every-th step.
   // Returns the retuner's command of this step.

@@ -214,6 +214,20 @@ TEST_F(PipelineReplay, LastStatusOfEveryProcessEqualsWhatArrived) {
   EXPECT_EQ(last.at("damping").published, rows("impedance"));
   EXPECT_EQ(last.at("posture").published, rows("posture"));
   EXPECT_EQ(last.at("coactivation").published, rows("coactivation"));
+  // Node-level counts of posture, coactivation and the retuner against what arrived (the replay
+  // summary gives the inputs: every IMU sample and robot state, every EMG sample).
+  const YAML::Node sent = YAML::LoadFile(run_->ReplaySummary())["topics"];
+  const auto topic_sent = [&](const char* t) { return sent[t]["sent"].as<int64_t>(); };
+  EXPECT_EQ(last.at("posture").outputs, static_cast<int64_t>(rows("posture")));
+  EXPECT_EQ(last.at("posture").inputs,
+            topic_sent("rt/tonus/myo/imu") + topic_sent("rt/tonus/robot/state"));
+  EXPECT_EQ(last.at("posture").failures, 0);
+  EXPECT_EQ(last.at("coactivation").outputs, static_cast<int64_t>(rows("coactivation")));
+  EXPECT_EQ(last.at("coactivation").inputs, topic_sent("rt/tonus/myo/emg"));
+  EXPECT_EQ(last.at("coactivation").failures, 0);
+  EXPECT_EQ(last.at("retuner").outputs, static_cast<int64_t>(last.at("retuner").published));
+  EXPECT_EQ(last.at("retuner").inputs, static_cast<int64_t>(rows("impedance")));
+  EXPECT_EQ(last.at("retuner").failures, 0);
   const uint64_t monitored = rows("posture") + rows("coactivation") + rows("stiffness") +
                              rows("impedance") + rows("admittance");
   EXPECT_EQ(last.at("monitor").received, monitored);
