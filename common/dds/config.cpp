@@ -55,8 +55,9 @@ bool DdsConfig::IsValid(std::string* why) const {
     if (why != nullptr) *why = m;
     return false;
   };
-  if (domain_id < 0 || domain_id > 232)
-    return fail("dds.domain_id = " + std::to_string(domain_id) + " must be in 0..232");
+  if (domain_id < 0 || domain_id > kMaxDomainId)
+    return fail("dds.domain_id = " + std::to_string(domain_id) + " must be in 0.." +
+                std::to_string(kMaxDomainId));
   if (participant_profile.empty() && !profiles_xml.empty())
     return fail("dds.participant_profile is empty but dds.profiles_xml = '" + profiles_xml +
                 "' is set: name the participant profile to use");
@@ -80,6 +81,14 @@ bool DdsConfig::IsValid(std::string* why) const {
   return true;
 }
 
+std::string CheckDomainIdText(const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const long id = std::strtol(text.c_str(), &end, 10);
+  if (!text.empty() && errno == 0 && *end == '\0' && id >= 0 && id <= kMaxDomainId) return "";
+  return "'" + text + "' must be an integer in 0.." + std::to_string(kMaxDomainId);
+}
+
 void MakeLossless(DdsConfig* config) {
   config->lease_duration_s = kLosslessLeaseDurationS;
   config->shm_healthy_check_timeout_ms = kLosslessShmHealthyCheckMs;
@@ -87,13 +96,9 @@ void MakeLossless(DdsConfig* config) {
 
 void ApplyEnvironment(DdsConfig* config) {
   if (const char* v = std::getenv("TONUS_DOMAIN_ID"); v != nullptr && *v != '\0') {
-    char* end = nullptr;
-    errno = 0;
-    const long id = std::strtol(v, &end, 10);
-    if (errno != 0 || end == v || *end != '\0' || id < 0 || id > 232)
-      throw std::invalid_argument(std::string("TONUS_DOMAIN_ID = '") + v +
-                                  "' must be an integer in 0..232");
-    config->domain_id = static_cast<int>(id);
+    const std::string error = CheckDomainIdText(v);
+    if (!error.empty()) throw std::invalid_argument("TONUS_DOMAIN_ID = " + error);
+    config->domain_id = std::stoi(v);
   }
   if (const char* v = std::getenv("TONUS_DDS_PROFILES"); v != nullptr && *v != '\0')
     config->profiles_xml = v;

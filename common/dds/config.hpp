@@ -21,6 +21,14 @@ enum class TransportKind : uint8_t {
 TransportKind ParseTransportKind(const std::string& text);
 const char* ToString(TransportKind kind);
 
+// RTPS default port mapping (PB 7400, DG 250, 16-bit ports): domain ids 0..232.
+inline constexpr int kMaxDomainId = 232;
+
+// The one rule for a domain id given as text (flags, environment): "" when `text` is an integer
+// in 0..kMaxDomainId, else the error ("<text> must be an integer in 0..232"). An explicit -1 is
+// an error, never "not set".
+std::string CheckDomainIdText(const std::string& text);
+
 inline constexpr double kLosslessLeaseDurationS = 120.0;  // s
 // ms. Fast DDS's shared-memory watchdog declares a port dead when a listener waiting on it has
 // not ticked for its healthy-check timeout (1 s by default), and the writers then drop what is

@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
   app.add_option("--domain", o.dds.domain_id,
                  "DDS domain id 0..232 (default: TONUS_DOMAIN_ID, else a free id leased on this "
                  "host)")
-      ->check(CLI::Range(0, 232));
+      ->check(CLI::Validator([](std::string& text) { return tonus::dds::CheckDomainIdText(text); },
+                             "0..232"));
   app.add_option("--profiles", o.dds.profiles_xml, "QoS profiles XML");
   app.add_option("--participant-profile", o.dds.participant_profile,
                  "participant profile (transport): tonus_participant_shm, "

@@ -129,17 +129,8 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
       ->check(CLI::ExistingFile);
   app.add_option("--domain", flags.domain_id,
                  "DDS domain id 0..232 (overrides TONUS_DOMAIN_ID; default: that, else 0)")
-      ->check(CLI::Validator(
-          [](std::string& text) -> std::string {
-            try {
-              std::size_t used = 0;
-              const long id = std::stol(text, &used);
-              if (used == text.size() && id >= 0 && id <= 232) return "";
-            } catch (const std::exception&) {
-            }
-            return text + " must be an integer in 0..232";
-          },
-          "0..232"));
+      ->check(
+          CLI::Validator([](std::string& text) { return dds::CheckDomainIdText(text); }, "0..232"));
   app.add_option("--profiles", flags.profiles_xml,
                  "Fast DDS QoS profiles XML (default: " + DefaultProfilesPath() + ")");
   app.add_option("--participant-profile", flags.participant_profile,

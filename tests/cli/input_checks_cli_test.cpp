@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -32,6 +33,7 @@ Outcome RunCommand(const std::string& command) {
   std::ifstream in(log);
   std::stringstream s;
   s << in.rdbuf();
+  std::remove(log.c_str());  // one log per call, read: nothing left in the temp dir
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, s.str()};
 }
 
@@ -219,7 +221,7 @@ TEST(CliInputChecks, DdsPingDomainIsRangeChecked) {
   for (const std::string bad : {"-1", "300", "7x"}) {
     const Outcome o = RunCommand(Bin("tonus-dds-ping") + " --domain " + bad);
     EXPECT_EQ(o.exit_code, 2) << bad << "\n" << o.err;
-    for (const std::string& m : {std::string("--domain"), bad, std::string("0 to 232")})
+    for (const std::string& m : {std::string("--domain"), bad, std::string("0..232")})
       EXPECT_NE(o.err.find(m), std::string::npos) << "expected '" << m << "' in\n" << o.err;
   }
 }

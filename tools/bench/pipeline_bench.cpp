@@ -204,22 +204,12 @@ const bool kRegistered = RegisterBench(
     "pipeline", "sensor-to-admittance latency vs a bare DDS hop; lossless counts at max speed",
     [](CLI::App* app) {
       auto args = std::make_shared<Args>();
-      // The services' rule (services/common): Fast DDS' default port mapping has 233 domains;
-      // an explicit -1 would otherwise silently mean "not set" (issue 13 §2).
+      // The services' rule (dds::CheckDomainIdText): an explicit -1 is an error, not "unset".
       app->add_option("--domain", args->domain,
                       "private DDS domain id 0..232 (default: TONUS_DOMAIN_ID, else a free "
                       "leased id)")
-          ->check(CLI::Validator(
-              [](std::string& text) -> std::string {
-                try {
-                  std::size_t used = 0;
-                  const long id = std::stol(text, &used);
-                  if (used == text.size() && id >= 0 && id <= 232) return "";
-                } catch (const std::exception&) {
-                }
-                return text + " must be an integer in 0..232";
-              },
-              "0..232"));
+          ->check(CLI::Validator([](std::string& text) { return dds::CheckDomainIdText(text); },
+                                 "0..232"));
       app->add_option("--recording", args->recording, "Myo CSV session directory")
           ->capture_default_str();
       app->add_option("--participant-profile", args->participant_profile,
