@@ -5,7 +5,10 @@
 #   tonus-robotsim controller fixed_low / fixed_high, no retuner                (D+1, D+2)
 # run in parallel (7 s of scenario each, real time), each writing its trace CSV. Passes when the
 # retuned loop decays after the arm stiffens (growth < 0.01) while fixed low grows (> 2, or the
-# safety stop), and the retuned relaxed RMS force is < 0.5 x that of fixed high.
+# safety stop), and the retuned relaxed RMS force is < 0.7 x that of fixed high. (The in-process
+# library test, robotsim_test, asserts 0.5 x on the same scenario deterministically: 12.6 against
+# 31.6 N. Here the retuner's commands cross DDS in real time on a shared machine: 12.6 N alone,
+# 18.3 N seen under load, against 31.6 N. This test checks the loop over DDS, not the margin.)
 # Usage: run_closed_loop_dds.sh BIN_DIR PROFILES_XML [OUT_DIR]  (default $TMPDIR/closed_loop_dds;
 # ctest runs it under dds_with_domain 3: leased domains, a private TMPDIR removed on success)
 set -u
@@ -43,5 +46,5 @@ set -- $(metrics "$out/fixed_high.csv"); f_hi=$2
 if [ $r2 -eq 3 ]; then g_lo=inf; else set -- $(metrics "$out/fixed_low.csv"); g_lo=$1; fi
 echo "retuned: growth $g_rt, relaxed RMS force $f_rt N; fixed_low growth $g_lo; fixed_high relaxed RMS force $f_hi N"
 awk -v g="$g_rt" -v gl="$g_lo" -v f="$f_rt" -v fh="$f_hi" 'BEGIN {
-  ok = (g < 0.01) && (gl == "inf" || gl > 2) && (f < 0.5 * fh); exit ok ? 0 : 1 }' || exit 1
+  ok = (g < 0.01) && (gl == "inf" || gl > 2) && (f < 0.7 * fh); exit ok ? 0 : 1 }' || exit 1
 exit 0
