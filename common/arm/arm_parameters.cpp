@@ -34,8 +34,10 @@ bool ArmParameters::IsValid(std::string* why) const {
   const struct {
     const char* name;
     double value;
-  } positive[] = {{"upper_arm_length", upper_arm_length}, {"forearm_length", forearm_length},
-                  {"hand_length", hand_length},           {"upper_arm_mass", upper_arm_mass},
+  } positive[] = {{"upper_arm_length", upper_arm_length},
+                  {"forearm_length", forearm_length},
+                  {"hand_length", hand_length},
+                  {"upper_arm_mass", upper_arm_mass},
                   {"forearm_mass", forearm_mass}};
   for (const auto& f : positive)
     if (!std::isfinite(f.value) || f.value <= 0.0) return fail(f.name, f.value, "must be > 0");
@@ -45,6 +47,26 @@ bool ArmParameters::IsValid(std::string* why) const {
   if (!std::isfinite(forearm_com) || forearm_com < 0.0 ||
       forearm_com > forearm_length + hand_length)
     return fail("forearm_com", forearm_com, "must lie within [0, forearm_length + hand_length]");
+  return true;
+}
+
+bool ArmParameters::IsHumanSized(std::string* why) const {
+  const struct {
+    const char* name;
+    double value, low, high;  // m
+  } lengths[] = {{"upper_arm_length", upper_arm_length, 0.15, 0.50},
+                 {"forearm_length", forearm_length, 0.12, 0.40},
+                 {"hand_length", hand_length, 0.02, 0.15}};
+  for (const auto& l : lengths)
+    if (!(l.value >= l.low && l.value <= l.high)) {
+      if (why) {
+        std::ostringstream s;
+        s << "arm." << l.name << " = " << l.value << " m is outside the human range [" << l.low
+          << ", " << l.high << "] m";
+        *why = s.str();
+      }
+      return false;
+    }
   return true;
 }
 

@@ -86,14 +86,91 @@ void EmitMatrix7(YAML::Emitter& out, const arm::JointMatrix& m) {
   out << YAML::EndSeq;
 }
 
+void ParseSubject(const Reader& r, const YAML::Node& node, CalibrationFile* cal) {
+  if (!node.IsMap()) r.Fail(node, "subject", "expected a mapping");
+  r.RejectUnknownKeys(node, "subject.", {"height", "body_mass", "measured"});
+  SubjectRecord s;
+  s.height = r.RequireNumber(node, "height", "subject.height");
+  s.body_mass = r.RequireNumber(node, "body_mass", "subject.body_mass");
+  // The same bounds as tonus subject init: a unit slip (cm, lb) is refused, not used.
+  if (s.height < 1.0 || s.height > 2.5)
+    r.Fail(node["height"], "subject.height",
+           "value " + node["height"].Scalar() + " m is outside [1, 2.5] m");
+  if (s.body_mass < 20.0 || s.body_mass > 250.0)
+    r.Fail(node["body_mass"], "subject.body_mass",
+           "value " + node["body_mass"].Scalar() + " kg is outside [20, 250] kg");
+  if (const YAML::Node m = node["measured"]) {
+    if (!m.IsSequence()) r.Fail(m, "subject.measured", "expected a list of arm field names");
+    for (const auto& item : m) s.measured.push_back(item.Scalar());
+  }
+  cal->subject = s;
+}
+
+void ParseEmg(const Reader& r, const YAML::Node& node, CalibrationFile* cal) {
+  if (!node.IsMap()) r.Fail(node, "emg", "expected a mapping");
+  EmgCalibration e;
+  auto channel = [&](const char* key) {
+    const double v = r.RequireNumber(node, key, std::string("emg.") + key);
+    if (v != std::floor(v)) r.Fail(node[key], std::string("emg.") + key, "expected an integer");
+    return static_cast<int>(v);
+  };
+  e.biceps_channel = channel("biceps_channel");
+  e.triceps_channel = channel("triceps_channel");
+  e.mvc_biceps = r.RequireNumber(node, "mvc_biceps", "emg.mvc_biceps");
+  e.mvc_triceps = r.RequireNumber(node, "mvc_triceps", "emg.mvc_triceps");
+  e.rest_biceps = r.RequireNumber(node, "rest_biceps", "emg.rest_biceps");
+  e.rest_triceps = r.RequireNumber(node, "rest_triceps", "emg.rest_triceps");
+  // After the required keys, so a misspelt one reads "missing"; any other key is refused.
+  r.RejectUnknownKeys(node, "emg.",
+                      {"biceps_channel", "triceps_channel", "mvc_biceps", "mvc_triceps",
+                       "rest_biceps", "rest_triceps", "recording", "quality"});
+  e.recording = r.OptionalString(node, "recording");
+  if (const YAML::Node q = node["quality"]) {
+    YAML::Emitter out;
+    out << q;
+    e.quality_yaml = out.c_str();
+  }
+  std::string why;
+  if (!e.IsValid(&why)) {
+    const std::string field = why.substr(0, why.find(' '));
+    r.Fail(node[field.substr(field.find('.') + 1)], field, why);
+  }
+  cal->emg = e;
+}
+
 }  // namespace
+
+bool EmgCalibration::IsValid(std::string* why) const {
+  std::ostringstream s;
+  auto channel_ok = [](int c) { return c >= 0 && c < 8; };
+  if (!channel_ok(biceps_channel))
+    s << "emg.biceps_channel = " << biceps_channel << " must be in 0..7";
+  else if (!channel_ok(triceps_channel))
+    s << "emg.triceps_channel = " << triceps_channel << " must be in 0..7";
+  else if (biceps_channel == triceps_channel)
+    s << "emg.triceps_channel = " << triceps_channel << " must differ from emg.biceps_channel";
+  else if (!(mvc_biceps > 0.0) || !std::isfinite(mvc_biceps))
+    s << "emg.mvc_biceps = " << mvc_biceps << " counts must be finite and > 0";
+  else if (!(mvc_triceps > 0.0) || !std::isfinite(mvc_triceps))
+    s << "emg.mvc_triceps = " << mvc_triceps << " counts must be finite and > 0";
+  else if (!(rest_biceps >= 0.0) || !(rest_biceps < mvc_biceps))
+    s << "emg.rest_biceps = " << rest_biceps << " counts must be in [0, mvc_biceps = " << mvc_biceps
+      << ")";
+  else if (!(rest_triceps >= 0.0) || !(rest_triceps < mvc_triceps))
+    s << "emg.rest_triceps = " << rest_triceps
+      << " counts must be in [0, mvc_triceps = " << mvc_triceps << ")";
+  if (s.str().empty()) return true;
+  if (why) *why = s.str();
+  return false;
+}
 
 CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string& name) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::ParserException& e) {
-    throw CalibrationError(name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax: " + e.msg);
+    throw CalibrationError(name + ":" + std::to_string(e.mark.line + 1) +
+                           ": YAML syntax: " + e.msg);
   }
   const Reader r(name);
   if (!root.IsMap()) r.Fail(root, "(root)", "expected a mapping of calibration fields");
@@ -116,9 +193,9 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
   a.forearm_mass = r.RequireNumber(arm, "forearm_mass", "arm.forearm_mass");
   a.forearm_com = r.RequireNumber(arm, "forearm_com", "arm.forearm_com");
   // After the required keys, so a misspelt one reads "missing"; any other key is refused.
-  r.RejectUnknownKeys(arm, "arm.", {"upper_arm_length", "forearm_length", "hand_length",
-                                    "upper_arm_mass", "upper_arm_com", "forearm_mass",
-                                    "forearm_com"});
+  r.RejectUnknownKeys(arm, "arm.",
+                      {"upper_arm_length", "forearm_length", "hand_length", "upper_arm_mass",
+                       "upper_arm_com", "forearm_mass", "forearm_com"});
   std::string why;
   if (!a.IsValid(&why)) r.Fail(arm, why.substr(0, why.find(' ')), why);
 
@@ -132,13 +209,13 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
 
   const YAML::Node kbar = r.Require(root, "kbar_j", "kbar_j");
   if (!kbar.IsSequence() || kbar.size() != 7)
-    r.Fail(kbar, "kbar_j", "expected 7 rows, got " +
-                               std::to_string(kbar.IsSequence() ? kbar.size() : 0));
+    r.Fail(kbar, "kbar_j",
+           "expected 7 rows, got " + std::to_string(kbar.IsSequence() ? kbar.size() : 0));
   for (std::size_t i = 0; i < 7; ++i) {
     const std::string row_name = "kbar_j[" + std::to_string(i) + "]";
     if (!kbar[i].IsSequence() || kbar[i].size() != 7)
-      r.Fail(kbar[i], row_name, "expected 7 values, got " +
-                                    std::to_string(kbar[i].IsSequence() ? kbar[i].size() : 0));
+      r.Fail(kbar[i], row_name,
+             "expected 7 values, got " + std::to_string(kbar[i].IsSequence() ? kbar[i].size() : 0));
     for (std::size_t j = 0; j < 7; ++j)
       cal.model.kbar_j(static_cast<int>(i), static_cast<int>(j)) =
           r.Number(kbar[i][j], row_name + "[" + std::to_string(j) + "]");
@@ -167,13 +244,17 @@ CalibrationFile ParseCalibration(const std::string& yaml_text, const std::string
       if (!q.IsSequence() || q.size() != 7) r.Fail(q, path + ".q", "expected 7 joint angles");
       for (std::size_t j = 0; j < 7; ++j)
         rec.q[static_cast<int>(j)] = r.Number(q[j], path + ".q[" + std::to_string(j) + "]");
-      if (t["reach_residual"]) rec.reach_residual = r.Number(t["reach_residual"], path + ".reach_residual");
+      if (t["reach_residual"])
+        rec.reach_residual = r.Number(t["reach_residual"], path + ".reach_residual");
       if (t["fit_residual"]) rec.fit_residual = r.Number(t["fit_residual"], path + ".fit_residual");
       cal.trials.push_back(rec);
     }
   }
-  r.RejectUnknownKeys(root, "", {"format", "label", "source", "arm", "endpoint", "kbar_j", "c1",
-                                 "c2", "p0", "trials", "fit"});
+  if (const YAML::Node subject = root["subject"]) ParseSubject(r, subject, &cal);
+  if (const YAML::Node emg = root["emg"]) ParseEmg(r, emg, &cal);
+  r.RejectUnknownKeys(root, "",
+                      {"format", "label", "source", "arm", "endpoint", "kbar_j", "c1", "c2", "p0",
+                       "trials", "fit", "subject", "emg"});
   if (const YAML::Node fit = root["fit"]) {
     YAML::Emitter out;
     out << fit;
@@ -230,6 +311,27 @@ std::string EmitCalibration(const CalibrationFile& cal) {
       out << YAML::EndMap;
     }
     out << YAML::EndSeq;
+  }
+  if (cal.subject) {
+    out << YAML::Key << "subject" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "height" << YAML::Value << cal.subject->height;
+    out << YAML::Key << "body_mass" << YAML::Value << cal.subject->body_mass;
+    out << YAML::Key << "measured" << YAML::Value << YAML::Flow << cal.subject->measured;
+    out << YAML::EndMap;
+  }
+  if (cal.emg) {
+    const EmgCalibration& e = *cal.emg;
+    out << YAML::Key << "emg" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "biceps_channel" << YAML::Value << e.biceps_channel;
+    out << YAML::Key << "triceps_channel" << YAML::Value << e.triceps_channel;
+    out << YAML::Key << "mvc_biceps" << YAML::Value << e.mvc_biceps;
+    out << YAML::Key << "mvc_triceps" << YAML::Value << e.mvc_triceps;
+    out << YAML::Key << "rest_biceps" << YAML::Value << e.rest_biceps;
+    out << YAML::Key << "rest_triceps" << YAML::Value << e.rest_triceps;
+    out << YAML::Key << "recording" << YAML::Value << e.recording;
+    if (!e.quality_yaml.empty())
+      out << YAML::Key << "quality" << YAML::Value << YAML::Load(e.quality_yaml);
+    out << YAML::EndMap;
   }
   if (!cal.fit_yaml.empty()) out << YAML::Key << "fit" << YAML::Value << YAML::Load(cal.fit_yaml);
   out << YAML::EndMap;

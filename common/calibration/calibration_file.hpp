@@ -12,10 +12,17 @@
 //   c1: .., c2: .., p0: ..            # size-adjusting index c(p), spec §2.6
 //   trials: [...]                     # optional: the fit's trial postures and residuals
 //   fit: {...}                        # optional: the fit report, kept as written
+//   subject: {height, body_mass,      # optional (tonus subject init): m, kg the arm came from
+//             measured: [..]}         # the arm fields measured on the subject (others: spec §2.2)
+//   emg: {biceps_channel, triceps_channel,   # optional (tonus mvc): 0-based Myo channels
+//         mvc_biceps, mvc_triceps,           # counts, mean envelope at MVC (emg::ComputeMvc)
+//         rest_biceps, rest_triceps,         # counts, rest floor (emg::ComputeRestLevel)
+//         recording: text, quality: {...}}   # where they come from; the report, kept as written
 //
 // Loading validates every field and throws CalibrationError naming the file, the field (dotted
 // path) and, where yaml-cpp knows it, the line.
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -32,11 +39,33 @@ class CalibrationError : public std::runtime_error {
 // One trial posture used by a fit (written by `tonus calibrate`, informational when loading).
 struct TrialRecord {
   int posture = 0;
-  double level = 0.0;          // nominal co-activation level (fraction of maximum)
-  double p = 0.0;              // co-activation index p used for it
+  double level = 0.0;  // nominal co-activation level (fraction of maximum)
+  double p = 0.0;      // co-activation index p used for it
   arm::JointVector q = arm::JointVector::Zero();  // [rad]
-  double reach_residual = 0.0;  // [m] IK residual of the trial's hand position
-  double fit_residual = 0.0;    // relative error ||K_pred - K_meas||_F / ||K_meas||_F
+  double reach_residual = 0.0;                    // [m] IK residual of the trial's hand position
+  double fit_residual = 0.0;  // relative error ||K_pred - K_meas||_F / ||K_meas||_F
+};
+
+// The subject the arm block was made for (tonus subject init; docs/subject.md).
+struct SubjectRecord {
+  double height = 0.0;                // m, stature
+  double body_mass = 0.0;             // kg
+  std::vector<std::string> measured;  // arm fields measured on the subject (e.g.
+                                      // upper_arm_length); the others from spec §2.2
+};
+
+// The subject's EMG calibration (tonus mvc): the one place a subject's channels, MVC and rest
+// floor live (docs/emg.md); the coactivation service takes them from here when present.
+struct EmgCalibration {
+  int biceps_channel = 7;     // 0-based Myo channel (CSV column emg<c+1>)
+  int triceps_channel = 0;    // 0-based
+  double mvc_biceps = 0.0;    // counts, mean envelope over the MVC contraction (> 0)
+  double mvc_triceps = 0.0;   // counts
+  double rest_biceps = 0.0;   // counts, rest floor (>= 0, < MVC)
+  double rest_triceps = 0.0;  // counts
+  std::string recording;      // the calibration recording they come from
+  std::string quality_yaml;   // the `quality:` mapping as YAML text (emitted as is), may be empty
+  bool IsValid(std::string* why) const;  // names emg.<field> and value
 };
 
 struct CalibrationFile {
@@ -45,6 +74,8 @@ struct CalibrationFile {
   stiffness::ProposedModel model;  // arm, kbar_j, c1/c2/p0, endpoint
   std::vector<TrialRecord> trials;
   std::string fit_yaml;  // the `fit:` mapping as YAML text (emitted as is), may be empty
+  std::optional<SubjectRecord> subject;
+  std::optional<EmgCalibration> emg;
 };
 
 CalibrationFile LoadCalibration(const std::string& path);

@@ -76,5 +76,42 @@ TEST(CalibrationFile, WrongShapeIsRejected) {
   ExpectError(Replace(EmitCalibration(Example()), "kbar_j:\n", "kbar_j:\n  - [1, 2]\n"), "kbar_j");
 }
 
+// Issue 14: the subject's record and EMG calibration survive a round trip; bad values are named.
+TEST(CalibrationFile, SubjectAndEmgRoundTrip) {
+  CalibrationFile cal = Example();
+  EXPECT_EQ(EmitCalibration(cal).find("emg:"), std::string::npos);  // absent unless set
+  cal.subject = SubjectRecord{1.82, 77.5, {"upper_arm_length"}};
+  EmgCalibration e;
+  e.biceps_channel = 2;
+  e.triceps_channel = 3;
+  e.mvc_biceps = 31.25;
+  e.mvc_triceps = 18.5;
+  e.rest_biceps = 2.5;
+  e.rest_triceps = 1.75;
+  e.recording = "session/upper_arm/emg-1.csv";
+  e.quality_yaml = "contrast: [1, 2]\nwarnings: []";
+  cal.emg = e;
+  const CalibrationFile back = ParseCalibration(EmitCalibration(cal), "round-trip");
+  ASSERT_TRUE(back.subject && back.emg);
+  EXPECT_EQ(back.subject->height, 1.82);
+  EXPECT_EQ(back.subject->body_mass, 77.5);
+  EXPECT_EQ(back.subject->measured, std::vector<std::string>{"upper_arm_length"});
+  EXPECT_EQ(back.emg->biceps_channel, 2);
+  EXPECT_EQ(back.emg->triceps_channel, 3);
+  EXPECT_EQ(back.emg->mvc_triceps, 18.5);
+  EXPECT_EQ(back.emg->rest_biceps, 2.5);
+  EXPECT_EQ(back.emg->recording, e.recording);
+  EXPECT_NE(back.emg->quality_yaml.find("contrast"), std::string::npos);
+
+  const std::string good = EmitCalibration(cal);
+  ExpectError(Replace(good, "biceps_channel: 2", "biceps_channel: 9"), "emg.biceps_channel");
+  ExpectError(Replace(good, "triceps_channel: 3", "triceps_channel: 2"), "emg.triceps_channel");
+  ExpectError(Replace(good, "mvc_biceps: 31.25", "mvc_biceps: 0"), "emg.mvc_biceps");
+  ExpectError(Replace(good, "rest_triceps: 1.75", "rest_triceps: 20"), "emg.rest_triceps");
+  ExpectError(Replace(good, "rest_triceps: 1.75", "rest_tricep: 1.75"), "emg.rest_triceps");
+  ExpectError(Replace(good, "height: 1.82", "height: 182"), "subject.height");
+  ExpectError(Replace(good, "body_mass: 77.5", "body_mass: 7"), "subject.body_mass");
+}
+
 }  // namespace
 }  // namespace tonus::calibration

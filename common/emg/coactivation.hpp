@@ -99,11 +99,13 @@ class CoactivationWindow {
 
 struct CoactivationConfig {
   EnvelopeConfig envelope;  // filters (Hz); see envelope.hpp for the defaults' reasons
-  // 0-based Myo channels. 3 and 7 are diametrically opposite pods (8 pods, 45 deg apart): worn
-  // on the upper arm with pod 3 over the biceps belly, pod 7 lies over the triceps. Set them
-  // for the way the band is worn, or pick them with PickBicepsTriceps (calibration.hpp).
-  int biceps_channel = 3;
-  int triceps_channel = 7;
+  // 0-based Myo channels: the data's answer, not a geometric guess (issue 14, docs/emg.md): 7
+  // (emg8) and 0 (emg1) are the two channels of highest fist-vs-rest contrast in the shipped
+  // recording (14.3 and 8.3; the next is 2.1), which the synthesiser, so the bundled session,
+  // assigns to biceps and triceps. A subject's own come from `tonus mvc` into the calibration
+  // file's emg:, which the coactivation service then uses (the one place they are set).
+  int biceps_channel = 7;
+  int triceps_channel = 0;
   // Envelope value at MVC, in envelope units (int8 counts) of the respective channel, from a
   // calibration recording (ComputeMvc). The defaults (30 counts) are of the order of a strongly
   // contracted forearm muscle in the bundled Myo recordings; they only make an uncalibrated

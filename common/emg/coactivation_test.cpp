@@ -122,8 +122,8 @@ TEST(EmgCoactivationConfig, IsValidNamesFieldAndValue) {
   c.biceps_channel = 8;
   expect_invalid(c, "emg.biceps_channel = 8");
   c = {};
-  c.triceps_channel = 3;
-  expect_invalid(c, "emg.triceps_channel = 3 must differ");
+  c.triceps_channel = c.biceps_channel;  // the default biceps channel (7)
+  expect_invalid(c, "emg.triceps_channel = 7 must differ");
   c = {};
   c.mvc_triceps = 0;
   expect_invalid(c, "emg.mvc_triceps = 0");
@@ -190,6 +190,8 @@ std::array<double, kMyoChannels> Sine(int n, double a_b, double a_t, int ch_b, i
 
 TEST(EmgCoactivationProcessor, EndToEndPIsSumOfMvcFractions) {
   CoactivationConfig config;
+  config.biceps_channel = 3;  // the signal's channels below (not the defaults 7 / 0)
+  config.triceps_channel = 7;
   // MVC from a "calibration recording" of amplitude 80 on both channels.
   std::vector<std::array<double, kMyoChannels>> calibration;
   for (int n = 0; n < 2000; ++n) calibration.push_back(Sine(n, 80.0, 80.0, 3, 7));

@@ -183,6 +183,8 @@ bool SynthesisOptions::IsValid(std::string* why) const {
   if (m.str().empty() && (emg_channels[0] == -1) != (emg_channels[1] == -1))
     m << "emg_channels = (" << emg_channels[0] << ", " << emg_channels[1]
       << ") must be both -1 or both set";
+  if (m.str().empty() && (emg_pod_shift < 0 || emg_pod_shift > 7))
+    m << "emg_pod_shift = " << emg_pod_shift << " must be in 0..7";
   if (m.str().empty() && emg_channels[0] >= 0 && emg_channels[0] == emg_channels[1])
     m << "emg_channels = (" << emg_channels[0] << ", " << emg_channels[1] << ") must differ";
   positive("emg_rate_hz", emg_rate_hz);
@@ -346,6 +348,14 @@ SynthesisSummary SynthesizeSession(const SynthesisOptions& o) {
   summary.scenario = scenario;
   summary.contrast = source.contrast;
   summary.emg_channels = o.emg_channels[0] >= 0 ? o.emg_channels : source.channels;
+  const auto shifted = [&](std::size_t c, int band) {
+    return band == 0 ? (c + static_cast<std::size_t>(o.emg_pod_shift)) % kEmgChannels : c;
+  };
+  if (o.emg_channels[0] < 0)
+    for (int& c : summary.emg_channels)
+      c = static_cast<int>(shifted(static_cast<std::size_t>(c), 0));
+  for (std::size_t c = 0; c < kEmgChannels; ++c)
+    summary.contrast[shifted(c, 0)] = source.contrast[c];
 
   std::error_code ec;
   fs::create_directories(o.output_dir, ec);
@@ -392,7 +402,7 @@ SynthesisSummary SynthesizeSession(const SynthesisOptions& o) {
       active_i = (active_i + 1) % source.active.size();
       for (std::size_t c = 0; c < kEmgChannels; ++c) {
         const double v = rest[c] + std::round(m * o.mvc_gain * gain[c] * active[c]);
-        emg[k].emg[c] = static_cast<int8_t>(std::clamp(v, -128.0, 127.0));
+        emg[k].emg[shifted(c, b)] = static_cast<int8_t>(std::clamp(v, -128.0, 127.0));
       }
     }
 
@@ -543,7 +553,7 @@ SynthesisSummary SynthesizeSession(const SynthesisOptions& o) {
       << summary.emg_channels[0] << YAML::Key << "triceps" << YAML::Value << summary.emg_channels[1]
       << YAML::EndMap;
     y << YAML::Key << "fist_rest_contrast" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-    for (double c : source.contrast) y << c;
+    for (double c : summary.contrast) y << c;  // upper_arm channel order (pod shift applied)
     y << YAML::EndSeq;
     y << YAML::Key << "activation" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
       << "mid" << YAML::Value << o.mid_activation << YAML::Key << "high" << YAML::Value

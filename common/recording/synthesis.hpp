@@ -92,6 +92,10 @@ struct SynthesisOptions {
   double mvc_gain = 1.0;         // scale of the real fist samples that counts as MVC [1]
   std::array<int, 2> emg_channels = {-1, -1};  // 0-based (biceps, triceps) channels to report;
                                                // -1: highest fist-vs-rest contrast
+  // Pods the upper armband is worn turned by (0..7): material channel c is written to channel
+  // (c + shift) % 8 of the upper_arm set, so the muscles' channels move with it (a subject's
+  // band is never placed like the recording's). 0: the material's order (the bundled session).
+  int emg_pod_shift = 0;
 
   double emg_rate_hz = 200.0;                    // Myo EMG
   double imu_rate_hz = 50.0;                     // Myo orientation / accel / gyro

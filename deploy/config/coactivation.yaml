@@ -7,10 +7,10 @@ emg:
     sample_rate_hz: 200  # Hz, Myo raw EMG rate
     highpass_hz: 20      # Hz, offset and motion artefacts out (usual sEMG lower corner)
     lowpass_hz: 3        # Hz, envelope bandwidth (~75 ms delay)
-  # 0-based Myo channels. 7 (emg8) and 0 (emg1): the channels the session synthesiser assigns
-  # to biceps and triceps in the bundled recording (session.yaml), NOT the library's 3 / 7.
-  biceps_channel: 7
-  triceps_channel: 0
+  # biceps_channel / triceps_channel (0-based Myo channels) are not set here: the library's
+  # defaults 7 (emg8) / 0 (emg1) are the shipped recording's two most active channels (the
+  # bundled session's biceps and triceps, docs/emg.md); a subject's own come from `tonus mvc`
+  # into the calibration file's emg:, which tonus-coactivation --calibration FILE uses.
   mvc_biceps: 30   # counts, envelope at MVC: used with mvc.mode fixed only
   mvc_triceps: 30  # counts, idem
   rest_biceps: 0   # counts, envelope at rest removed in quadrature: used with rest.from_window
@@ -25,7 +25,8 @@ emg:
     hysteresis_p: 0.1  # full dead-band width around each boundary
 
 mvc:
-  mode: window   # window: from the session's MVC phase below | fixed: emg.mvc_biceps/triceps
+  mode: window   # window: from the session's MVC phase below | fixed: emg.mvc_biceps/triceps |
+                 # calibration: MVC and rest floor of --calibration FILE's emg: (tonus mvc)
   start_s: 3.0   # s after the first EMG sample: MVC phase start (synthesiser: 3 s hold first)
   end_s: 5.0     # s after the first EMG sample: MVC phase end (2 s); nothing is published
                  # before it, then every sample from the first (buffered) on

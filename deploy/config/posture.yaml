@@ -1,17 +1,10 @@
 # tonus-posture (services/posture, docs/services-sensing.md): myo/imu + robot/state -> arm/posture.
 # Every field is optional; the values here are the defaults. Unknown keys are errors.
 
-# Segment lengths etc. of the arm model (spec §2.2, the thesis subject: 1.635 m, 59 kg). Must be
-# the arm of the calibration the stiffness service uses (deploy/config/calibration.yaml `arm:`;
-# checked at start by tonus-posture --calibration, which tonus-pipeline passes).
-arm:
-  upper_arm_length: 0.30410999999999999  # m, shoulder -> elbow
-  forearm_length: 0.23870999999999998    # m, elbow -> wrist
-  hand_length: 0.088289999999999993      # m, wrist -> palm centre (DH row 7)
-  upper_arm_mass: 1.6520000000000001     # kg (unused by the posture, kept for one arm block)
-  upper_arm_com: 0.13259196000000001     # m from the shoulder
-  forearm_mass: 1.2979999999999998       # kg, forearm + hand
-  forearm_com: 0.16280022                # m from the elbow
+# The arm (segment lengths, spec §2.2) is not configured here: it is the calibration file's
+# arm: block (tonus-posture --calibration FILE, default the shipped calibration.yaml; written for
+# a new subject by `tonus subject init`, docs/subject.md), the one the stiffness service uses.
+# An old arm: block here must equal the calibration's (checked at start, warned as redundant).
 
 # posture::PostureConfig (common/posture/config.hpp, docs/posture.md).
 posture:

@@ -281,8 +281,8 @@ CoactivationNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Number("emg.envelope.sample_rate_hz", &p.envelope.sample_rate_hz);
   r.Number("emg.envelope.highpass_hz", &p.envelope.highpass_hz);
   r.Number("emg.envelope.lowpass_hz", &p.envelope.lowpass_hz);
-  r.Integer("emg.biceps_channel", &p.biceps_channel);
-  r.Integer("emg.triceps_channel", &p.triceps_channel);
+  c.channels_from_config = r.Integer("emg.biceps_channel", &p.biceps_channel);
+  c.channels_from_config |= r.Integer("emg.triceps_channel", &p.triceps_channel);
   r.Number("emg.mvc_biceps", &p.mvc_biceps);
   r.Number("emg.mvc_triceps", &p.mvc_triceps);
   r.Number("emg.rest_biceps", &p.rest_biceps);
@@ -295,8 +295,9 @@ CoactivationNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Number("emg.level.mid_high_p", &p.level.mid_high_p);
   r.Number("emg.level.hysteresis_p", &p.level.hysteresis_p);
   std::string mode = "window";
-  r.Choice("mvc.mode", {"window", "fixed"}, &mode);
-  c.mvc_mode = mode == "fixed" ? MvcMode::kFixed : MvcMode::kWindow;
+  r.Choice("mvc.mode", {"window", "fixed", "calibration"}, &mode);
+  c.mvc_mode = mode == "window" ? MvcMode::kWindow : MvcMode::kFixed;
+  c.mvc_from_calibration = mode == "calibration";
   r.Number("mvc.start_s", &c.mvc_start_s);
   r.Number("mvc.end_s", &c.mvc_end_s);
   r.Number("mvc.lead_s", &c.mvc_lead_s);
@@ -309,6 +310,35 @@ CoactivationNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Finish();
   r.Validate(c);
   return c;
+}
+
+void ApplySubjectEmg(int biceps_channel, int triceps_channel, double mvc_biceps, double mvc_triceps,
+                     double rest_biceps, double rest_triceps, const std::string& calibration_path,
+                     CoactivationNodeConfig* config) {
+  auto& p = config->processor;
+  if (config->channels_from_config &&
+      (p.biceps_channel != biceps_channel || p.triceps_channel != triceps_channel))
+    throw std::invalid_argument(
+        "coactivation: emg.biceps_channel / triceps_channel = " + std::to_string(p.biceps_channel) +
+        " / " + std::to_string(p.triceps_channel) + " differ from the calibration's " +
+        std::to_string(biceps_channel) + " / " + std::to_string(triceps_channel) + " (" +
+        calibration_path +
+        ", tonus mvc): the channels come from the calibration; remove them "
+        "from the coactivation config");
+  p.biceps_channel = biceps_channel;
+  p.triceps_channel = triceps_channel;
+  if (config->mvc_from_calibration) {
+    config->mvc_mode = MvcMode::kFixed;
+    config->rest_from_window = false;
+    p.mvc_biceps = mvc_biceps;
+    p.mvc_triceps = mvc_triceps;
+    p.rest_biceps = rest_biceps;
+    p.rest_triceps = rest_triceps;
+  }
+  std::string why;
+  if (!config->IsValid(&why))
+    throw std::invalid_argument("coactivation: with the calibration's emg: (" + calibration_path +
+                                "): " + why);
 }
 
 }  // namespace tonus::coactivation_service

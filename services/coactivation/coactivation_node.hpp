@@ -33,10 +33,14 @@ namespace tonus::coactivation_service {
 enum class MvcMode { kFixed, kWindow };
 
 struct CoactivationNodeConfig {
-  // The library's config; the channels are those of the bundled recording's synthesiser
-  // (session.yaml: biceps 7 = emg8, triceps 0 = emg1), not the library's 3/7.
+  // The library's config (channels 7/0 by default, the data's: docs/emg.md). A subject's
+  // calibration with an emg: block overrides the channels (ApplySubjectEmg).
   emg::CoactivationConfig processor = DefaultProcessor();
   MvcMode mvc_mode = MvcMode::kWindow;
+  bool channels_from_config = false;  // emg.biceps_channel / triceps_channel were in the file
+  // mvc.mode: calibration: MVC and rest floor from the calibration's emg: (tonus mvc), applied
+  // as fixed values by ApplySubjectEmg; until then mvc_mode is kFixed with the config's values.
+  bool mvc_from_calibration = false;
   double mvc_start_s = 3.0;  // s after the first EMG sample: MVC phase begins (synthesiser:
                              // 3 s calibration hold first)
   double mvc_end_s = 5.0;    // s after the first EMG sample: MVC phase ends (2 s of MVC)
@@ -57,13 +61,17 @@ struct CoactivationNodeConfig {
   int armband = 0;              // EmgSample::armband processed (0 upper arm); others ignored
   bool IsValid(std::string* why) const;  // names the field (YAML path) and value
 
-  static emg::CoactivationConfig DefaultProcessor() {
-    emg::CoactivationConfig c;
-    c.biceps_channel = 7;
-    c.triceps_channel = 0;
-    return c;
-  }
+  // The library's defaults (channels 7 / 0 since issue 14: one definition, emg/coactivation.hpp).
+  static emg::CoactivationConfig DefaultProcessor() { return emg::CoactivationConfig{}; }
 };
+
+// The subject's EMG calibration (calibration file emg:, written by tonus mvc): its channels are
+// the ones used (one source of truth); channels also set in the config must equal them, else
+// std::invalid_argument naming both and `calibration_path`. With config.mvc_from_calibration its
+// MVC and rest floor are used as fixed values (no MVC window in the session). Validates again.
+void ApplySubjectEmg(int biceps_channel, int triceps_channel, double mvc_biceps, double mvc_triceps,
+                     double rest_biceps, double rest_triceps, const std::string& calibration_path,
+                     CoactivationNodeConfig* config);
 
 struct CoactivationNodeCounters {
   uint64_t received = 0;                                  // EMG samples taken (all armbands)
@@ -93,6 +101,8 @@ class CoactivationNode {
   // The MVC in use (envelope units, counts): biceps, triceps. Valid once mvc_known().
   double mvc_biceps() const { return config_.processor.mvc_biceps; }
   double mvc_triceps() const { return config_.processor.mvc_triceps; }
+  double rest_biceps() const { return config_.processor.rest_biceps; }  // counts, floor in use
+  double rest_triceps() const { return config_.processor.rest_triceps; }
   const CoactivationNodeCounters& counters() const { return counters_; }
 
  private:

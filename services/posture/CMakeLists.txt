@@ -16,3 +16,6 @@ target_link_libraries(sensing_probe PRIVATE tonus_dds CLI11::CLI11)
 set_target_properties(sensing_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 tonus_test(NAME posture_check_session_test SOURCES check_session_test.cpp
   DEPS tonus_posture_node tonus_dds tonus_recording tonus_config tonus_core)
+# Issue 14: the posture's arm is the calibration file's.
+tonus_test(NAME posture_arm_from_calibration_test SOURCES arm_from_calibration_test.cpp
+  DEPS tonus_posture_node tonus_dds tonus_recording tonus_config tonus_core tonus_calibration)

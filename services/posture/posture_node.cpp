@@ -128,21 +128,9 @@ bool PostureNodeConfig::IsValid(std::string* why) const {
   if (!arm.IsValid(why)) return false;  // names arm.<field>
   if (!estimator.IsValid(why)) return false;
   std::ostringstream s;
-  // Human segment lengths (adult range, generous: stature 1.1-2.4 m at spec §2.2's ratios): a
-  // 3 m upper arm is a unit slip (mm, cm) that would put every elbow and wrist off silently.
-  // That they equal the calibration's arm: tonus-posture --calibration (services/posture/main.cpp).
-  const struct {
-    const char* name;
-    double value, low, high;  // m
-  } lengths[] = {{"upper_arm_length", arm.upper_arm_length, 0.15, 0.50},
-                 {"forearm_length", arm.forearm_length, 0.12, 0.40},
-                 {"hand_length", arm.hand_length, 0.02, 0.15}};
-  for (const auto& l : lengths)
-    if (!(l.value >= l.low && l.value <= l.high)) {
-      s << "arm." << l.name << " = " << l.value << " m is outside the human range [" << l.low
-        << ", " << l.high << "] m";
-      return Fail(why, s.str());
-    }
+  // Human segment lengths (arm::ArmParameters::IsHumanSized). That they are the calibration's:
+  // the arm comes from the calibration file (services/posture/main.cpp, ApplyCalibrationArm).
+  if (!arm.IsHumanSized(why)) return false;
   if (!std::isfinite(hold_s) || hold_s <= 0.0 || hold_s > 600.0)
     s << "calibration.hold_s = " << hold_s << " s must be in (0, 600]";
   else if (min_hold_samples < 1)
@@ -734,6 +722,7 @@ int PostureNode::Run(service::ShutdownFlag shutdown) {
 PostureNodeConfig ReadConfig(config::ConfigReader& r) {
   PostureNodeConfig c;
   auto& a = c.arm;
+  c.arm_from_config = r.Has("arm");
   r.Number("arm.upper_arm_length", &a.upper_arm_length);
   r.Number("arm.forearm_length", &a.forearm_length);
   r.Number("arm.hand_length", &a.hand_length);
@@ -791,6 +780,37 @@ PostureNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Finish();
   r.Validate(c);
   return c;
+}
+
+void ApplyCalibrationArm(const arm::ArmParameters& calibration_arm,
+                         const std::string& calibration_path, PostureNodeConfig* config,
+                         bool* redundant_config_arm) {
+  *redundant_config_arm = false;
+  if (config->arm_from_config) {
+    const struct {
+      const char* name;
+      double posture, calibration;
+    } lengths[] = {
+        {"upper_arm_length", config->arm.upper_arm_length, calibration_arm.upper_arm_length},
+        {"forearm_length", config->arm.forearm_length, calibration_arm.forearm_length},
+        {"hand_length", config->arm.hand_length, calibration_arm.hand_length}};
+    for (const auto& l : lengths)
+      if (std::abs(l.posture - l.calibration) > 1e-6) {
+        std::ostringstream s;
+        s.precision(10);
+        s << "posture: arm." << l.name << " = " << l.posture << " m differs from the calibration's "
+          << l.calibration << " m (" << calibration_path
+          << "): the arm comes from the calibration; remove the arm: block from the posture "
+             "config (tolerance 1e-6 m)";
+        throw std::invalid_argument(s.str());
+      }
+    *redundant_config_arm = true;
+  }
+  config->arm = calibration_arm;
+  std::string why;
+  if (!config->IsValid(&why))
+    throw std::invalid_argument("posture: the calibration's arm (" + calibration_path +
+                                "): " + why);
 }
 
 }  // namespace tonus::posture_service

@@ -89,8 +89,11 @@ struct CheckOutcome {
 };
 
 struct PostureNodeConfig {
-  arm::ArmParameters arm = arm::ArmParameters::ThesisSubject();  // must match the calibration's
-  posture::PostureConfig estimator;                              // library defaults
+  // The arm is the calibration file's (one source of truth: ApplyCalibrationArm). An `arm:`
+  // block in the posture config is the old form, still read (arm_from_config) and checked.
+  arm::ArmParameters arm = arm::ArmParameters::ThesisSubject();
+  bool arm_from_config = false;      // the config file had an arm: block
+  posture::PostureConfig estimator;  // library defaults
   CalibrationMode calibration_mode = CalibrationMode::kHold;
   double hold_s = 2.5;  // s of each armband's samples from its first one (synthesiser: 3 s hold)
   int min_hold_samples = 10;  // per armband in a window (2.5 s at 50 Hz = 125); fewer: retry
@@ -234,5 +237,14 @@ class PostureNode {
 // The service's YAML (every field optional: defaults of PostureNodeConfig; unknown keys, bad values
 // and an invalid result throw config::ConfigError naming the field). Calls r.Finish().
 PostureNodeConfig ReadConfig(config::ConfigReader& r);
+
+// Takes the arm from the calibration file `calibration_path` (its arm: block, spec §4.2): the
+// posture's elbow and wrist must be computed for the arm the stiffness is estimated for. An
+// arm: block the config still has (the old form) must equal it within 1e-6 m per length, else
+// std::invalid_argument naming both values and the file; equal, it is redundant (warned by the
+// caller: `*redundant_config_arm`). Then the config is validated again (human-sized lengths).
+void ApplyCalibrationArm(const arm::ArmParameters& calibration_arm,
+                         const std::string& calibration_path, PostureNodeConfig* config,
+                         bool* redundant_config_arm);
 
 }  // namespace tonus::posture_service

@@ -14,3 +14,7 @@ add_test(NAME cli_pipeline_stale_pid
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pipeline_stale_pid_test.sh
                  ${PROJECT_SOURCE_DIR}/deploy/scripts/tonus-pipeline ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 set_tests_properties(cli_pipeline_stale_pid PROPERTIES LABELS unit TIMEOUT 30)
+# Issue 14: a new subject through subject init -> mvc -> identify --trials -> calibrate --subject.
+tonus_test(NAME cli_subject_chain_test SOURCES subject_chain_cli_test.cpp
+  DEPS tonus_calibration tonus_fitting tonus_stiffness tonus_arm tonus_core)
+add_dependencies(cli_subject_chain_test tonus)

@@ -155,31 +155,33 @@ TEST(CliInputChecks, UnknownKeysInCalibrationAndArmFilesAreRefused) {
                 {arm + ":4: field 'arm.upper_arm_lenght'", "unknown key"});
 }
 
-TEST(CliInputChecks, PostureConfigRefusesAThreeMetreUpperArm) {
-  std::ifstream in(Source("deploy/config/posture.yaml"));
+// The arm comes from the calibration (issue 14): a unit slip there is refused by the posture.
+TEST(CliInputChecks, PostureRefusesACalibrationWithAThreeMetreUpperArm) {
+  std::ifstream in(kCalibration);
   std::stringstream text;
   text << in.rdbuf();
   std::string yaml = text.str();
   const std::size_t at = yaml.find("upper_arm_length: 0.304");
   ASSERT_NE(at, std::string::npos);
   yaml.replace(at, std::string("upper_arm_length: 0.304").size(), "upper_arm_length: 3.0");
-  const std::string config = Temp("posture.yaml");
-  std::ofstream(config) << yaml;
-  ExpectRefused(Bin("tonus-posture") + " --domain 231 --config " + config,
-                {"arm.upper_arm_length = 3", "[0.15, 0.5] m"});
+  const std::string cal = Temp("cal_3m.yaml");
+  std::ofstream(cal) << yaml;
+  ExpectRefused(Bin("tonus-posture") + " --domain 231 --config " +
+                    Source("deploy/config/posture.yaml") + " --calibration " + cal,
+                {"arm.upper_arm_length = 3", "[0.15, 0.5] m", cal});
 }
 
-// An arm in the human range but not the calibration's: refused with --calibration.
+// The old form (an arm: block in posture.yaml) is still read, and must be the calibration's.
 TEST(CliInputChecks, PostureArmMustBeTheCalibrations) {
   std::ifstream in(Source("deploy/config/posture.yaml"));
   std::stringstream text;
   text << in.rdbuf();
-  std::string yaml = text.str();
-  const std::size_t at = yaml.find("upper_arm_length: 0.304");
-  ASSERT_NE(at, std::string::npos);
-  yaml.replace(at, std::string("upper_arm_length: 0.304").size(), "upper_arm_length: 0.354");
+  const std::string old_arm =
+      "arm:\n  upper_arm_length: 0.354\n  forearm_length: 0.23871\n  hand_length: 0.08829\n"
+      "  upper_arm_mass: 1.652\n  upper_arm_com: 0.13259196\n  forearm_mass: 1.298\n"
+      "  forearm_com: 0.16280022\n";
   const std::string config = Temp("posture_other_arm.yaml");
-  std::ofstream(config) << yaml;
+  std::ofstream(config) << old_arm << text.str();
   ExpectRefused(
       Bin("tonus-posture") + " --domain 231 --config " + config + " --calibration " + kCalibration,
       {"arm.upper_arm_length = 0.354", "differs from the calibration's 0.304", kCalibration});

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "calibration/calibration_file.hpp"
@@ -22,6 +23,7 @@ struct CalibrateArgs {
   std::string trials;
   std::string positions;
   std::string arm;
+  std::string subject;
   std::string output;
   std::string report;
   std::string label;
@@ -111,6 +113,14 @@ int RunCalibrate(const CalibrateArgs& args) {
   if (!args.arm.empty()) {
     in.arm = LoadArm(args.arm, &in.arm_source);
   }
+  // The subject's calibration (tonus subject init, tonus mvc): its arm is fitted for, and its
+  // subject: and emg: blocks are carried into the output (which may be the same file).
+  std::optional<calibration::CalibrationFile> subject;
+  if (!args.subject.empty()) {
+    subject = calibration::LoadCalibration(args.subject);
+    in.arm = subject->model.arm;
+    in.arm_source = "the arm: of " + args.subject + " (tonus subject init)";
+  }
   in.label = args.label;
   fitting::CalibrateOptions options;
   options.postures = args.postures;
@@ -133,7 +143,13 @@ int RunCalibrate(const CalibrateArgs& args) {
        << result.report.ScoreTable();
     core::WriteFileAtomically(args.report, md.str());
   }
-  calibration::SaveCalibration(result.file, args.output);
+  calibration::CalibrationFile out = result.file;
+  if (subject) {
+    out.subject = subject->subject;
+    out.emg = subject->emg;
+    if (args.label.empty()) out.label = subject->label + "; fitted by tonus calibrate";
+  }
+  calibration::SaveCalibration(out, args.output);
   return 0;
 }
 
@@ -152,6 +168,11 @@ CommandRunner Setup(CLI::App* app) {
                   "YAML: arm: {upper_arm_length, ..} as in a calibration, or {height, body_mass} "
                   "(default: spec §2.2 thesis subject)")
       ->check(CLI::ExistingFile);
+  app->add_option("--subject", args->subject,
+                  "the subject's calibration (tonus subject init): its arm is used and its "
+                  "subject:/emg: blocks are kept in the output (may be the same file)")
+      ->check(CLI::ExistingFile)
+      ->excludes(app->get_option("--arm"));
   app->add_option("--output", args->output, "calibration YAML to write")->required();
   app->add_option("--report", args->report, "also write the in-sample/LOPO table (Markdown)");
   app->add_option("--label", args->label, "label of the calibration");

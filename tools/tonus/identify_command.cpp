@@ -3,9 +3,11 @@
 // for the default damping table.
 
 #include <Eigen/Core>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 
+#include "core/csv.hpp"
 #include "identification/identify.hpp"
 #include "identification/imp_yaml.hpp"
 #include "identification/synthetic.hpp"
@@ -22,7 +24,59 @@ struct IdentifyArgs {
   double segment_s = 4.0;
   bool no_coherence_weighting = false;
   bool allow_nonphysical = false;
+  // The bridge to tonus calibrate (issue 14): one row of its trials CSV per identified trial.
+  std::string trials;   // TRIALS.csv to append to (created with its header)
+  int posture = -1;     // posture id of the trial
+  double level = -1.0;  // nominal co-activation level [fraction of MVC]
+  double p = -1.0;      // measured co-activation index of the trial (-1: not written)
+  bool planar = false;  // write kxx,kxy,kyx,kyy only (planar calibration)
 };
+
+// Appends the trial's K_H to the trials CSV `tonus calibrate --trials` reads (common/fitting/
+// trials.hpp): posture,level, then kxx,kxy,kyx,kyy (--planar) or the nine kxx..kzz, then p if
+// given. A new file gets the header; an existing one must have the same header (one layout
+// per file), and the file is rewritten atomically (never half a row).
+void AppendTrial(const IdentifyArgs& a, const Eigen::Matrix3d& k) {
+  if (a.posture < 0) throw std::invalid_argument("--trials needs --posture N (>= 0)");
+  if (!(a.level >= 0.0 && a.level <= 1.0))
+    throw std::invalid_argument("--trials needs --level in [0, 1] (fraction of MVC), got " +
+                                std::to_string(a.level));
+  std::string header = "posture,level";
+  const char* axes = "xyz";
+  const int n = a.planar ? 2 : 3;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) header += std::string(",k") + axes[i] + axes[j];
+  if (a.p >= 0.0) header += ",p";
+  std::ostringstream row;
+  row.precision(17);
+  row << a.posture << "," << a.level;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) row << "," << k(i, j);
+  if (a.p >= 0.0) row << "," << a.p;
+  std::string text;
+  if (std::ifstream in(a.trials); in) {
+    std::stringstream all;
+    all << in.rdbuf();
+    text = all.str();
+    std::istringstream lines(text);
+    std::string first;
+    while (std::getline(lines, first) && (first.empty() || first[0] == '#')) {
+    }
+    if (first != header)
+      throw std::invalid_argument(a.trials + ": header '" + first + "' is not this trial's '" +
+                                  header + "' (one layout per trials file)");
+    if (!text.empty() && text.back() != '\n') text += "\n";
+  } else {
+    text =
+        "# trials for tonus calibrate, appended by tonus identify --trials (K_H [N/m], base "
+        "frame)\n" +
+        header + "\n";
+  }
+  text += row.str() + "\n";
+  core::WriteFileAtomically(a.trials, text);
+  std::cout << "appended posture " << a.posture << " level " << a.level << " to " << a.trials
+            << "\n";
+}
 
 void PrintMatrix(const char* name, const Eigen::Matrix3d& m, const char* unit) {
   std::cout << name << " [" << unit << "]:\n";
@@ -60,6 +114,7 @@ int RunIdentify(const IdentifyArgs& args) {
   PrintMatrix("K_H", result.stiffness, "N/m");
   for (const auto& w : s.warnings) std::cout << "warning: " << w << "\n";
   std::cout << "wrote " << args.output << "\n";
+  if (!args.trials.empty()) AppendTrial(args, result.stiffness);
   return 0;
 }
 
@@ -81,6 +136,17 @@ CommandRunner SetupIdentify(CLI::App* app) {
   app->add_flag("--allow-nonphysical", args->allow_nonphysical,
                 "write the result even when a diagonal entry of I_H, D_H or K_H is <= 0 (for "
                 "diagnosis; tonus damping-table refuses such a file)");
+  app->add_option("--trials", args->trials,
+                  "also append K_H as a row of this trials CSV (tonus calibrate --trials); "
+                  "needs --posture and --level");
+  app->add_option("--posture", args->posture, "posture id of the trial (with --trials)");
+  app->add_option("--level", args->level,
+                  "nominal co-activation level of the trial, fraction of MVC (with --trials)");
+  app->add_option("--p", args->p,
+                  "measured co-activation index of the trial (with --trials; default: not "
+                  "written, tonus calibrate then uses p = 2 level)");
+  app->add_flag("--planar", args->planar,
+                "with --trials: write the planar kxx,kxy,kyx,kyy only (planar calibration)");
   app->footer("--band-high must be <= the recording's Nyquist frequency.");
   return [args] { return RunIdentify(*args); };
 }

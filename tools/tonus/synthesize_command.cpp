@@ -31,6 +31,7 @@ struct SynthesizeArgs {
   std::string levels = "rest,mid,high";
   std::vector<double> p5, p7;
   double upper_turn_deg = 0.0, forearm_turn_deg = 0.0;
+  double height = 0.0, body_mass = 0.0;  // m, kg; 0: the thesis subject
 };
 
 // The shipped Myo recordings: deploy/data/myo-readings of the source tree for a build-tree
@@ -81,6 +82,9 @@ int RunSynthesize(SynthesizeArgs& args) {
   constexpr double kDeg = 3.14159265358979323846 / 180.0;
   o.upper.mount_turn_rad = args.upper_turn_deg * kDeg;
   o.forearm.mount_turn_rad = args.forearm_turn_deg * kDeg;
+  if ((args.height > 0.0) != (args.body_mass > 0.0))
+    throw std::invalid_argument("--height and --body-mass go together");
+  if (args.height > 0.0) o.arm = arm::ArmParameters::FromAnthropometry(args.height, args.body_mass);
   if (!args.p5.empty()) o.p5 = Eigen::Vector2d(args.p5[0], args.p5[1]);
   if (!args.p7.empty()) o.p7 = Eigen::Vector2d(args.p7[0], args.p7[1]);
   const fs::path output = fs::path(args.output).lexically_normal();
@@ -147,6 +151,13 @@ CommandRunner Setup(CLI::App* app) {
   app->add_option("--forearm-mount-turn", args->forearm_turn_deg,
                   "deg, forearm armband turned likewise about its DH z axis")
       ->capture_default_str();
+  app->add_option("--emg-pod-shift", o.emg_pod_shift,
+                  "pods (0..7) the upper armband is turned by: its EMG channels move by as many")
+      ->capture_default_str();
+  app->add_option("--height", args->height,
+                  "subject stature [m] for the spec §2.2 arm (with --body-mass; default: the "
+                  "thesis subject)");
+  app->add_option("--body-mass", args->body_mass, "subject body mass [kg] (with --height)");
   app->add_option("--move", o.move_s, "s per minimum-jerk move")->capture_default_str();
   app->add_option("--hold", o.hold_s, "s per hold at P5 / P7")->capture_default_str();
   app->add_option("--repetitions", o.repetitions, "P5 -> P7 -> P5 cycles")->capture_default_str();
