@@ -181,6 +181,7 @@ TEST_F(SubjectChain, InitMvcIdentifyCalibrate) {
   const double fitted_error = error_of(fitted.model), thesis_error = error_of(thesis_on_subject);
   std::printf("estimates vs truth at the trials: subject's calibration %.4f, thesis Kbar_J %.4f\n",
               fitted_error, thesis_error);
+  EXPECT_LT(fitted_error, 0.05);  // the bar (measured 0.017)
   EXPECT_LT(fitted_error, thesis_error);
   // The estimator loads the file (tonus estimate, the stiffness service's library).
   {

@@ -102,6 +102,9 @@ int RunSubjectInit(const SubjectInitArgs& a) {
                "kbar_j, c1, c2, p0, endpoint: copied from " +
                base_path +
                " (not this subject's: fit them with tonus calibrate --subject, docs/subject.md).";
+  // The subject's folder (its calibration, sessions and trials live together) is created.
+  if (const fs::path parent = fs::path(a.output).parent_path(); !parent.empty())
+    fs::create_directories(parent);
   calibration::SaveCalibration(cal, a.output);
   std::cout << "wrote " << a.output << ": upper arm " << Number(arm.upper_arm_length)
             << " m, forearm " << Number(arm.forearm_length) << " m, palm offset "
