@@ -146,8 +146,8 @@ def help_command(words):
         if "<command>" in words:
             return [binary, "<command>", "--help"]
         sub = [w for w in words[1:3] if re.fullmatch(r"[a-z][a-z-]*", w)]
-        # `tonus bag info`: two words; `tonus estimate`: one.
-        if len(sub) == 2 and sub[0] != "bag":
+        # `tonus bag info`, `tonus subject init`: two words; `tonus estimate`: one.
+        if len(sub) == 2 and sub[0] not in ("bag", "subject"):
             sub = sub[:1]
         return [binary] + sub + ["--help"]
     return [binary, "--help"]
