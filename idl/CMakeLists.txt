@@ -6,7 +6,7 @@
 #    descriptors tonus_msg_dds__Name__desc, registered under the same name (test peer only).
 # Both are generated from the same DDS-level copy of the IDL (MakeDdsIdl.cmake explains why).
 set(TONUS_IDL_NAMES EmgSample ImuSample RobotState ArmPosture Coactivation ArmStiffness
-    ArmImpedance AdmittanceCommand Calibration ProcessStatus)
+    ArmImpedance AdmittanceCommand Calibration ProcessStatus MyoStatus)
 set(TONUS_IDL_NAMES ${TONUS_IDL_NAMES} PARENT_SCOPE)
 
 find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)

@@ -41,6 +41,14 @@ namespace tonus::dds {
       F(dropped) F(sample_lost) F(unmatched) F(listener_errors) F(events_dropped) F(inputs)    \
           F(outputs) F(invalid) F(failures)
 
+#define TONUS_FIELDS_MyoStatus(F, S)                                                       \
+  F(stamp_ns)                                                                              \
+  F(source_stamp_ns)                                                                       \
+  F(armband)                                                                               \
+  S(address) F(link) F(battery) F(rssi) F(seq) F(exiting) F(emg_rate_hz) F(imu_rate_hz)    \
+      F(emg_jitter_ms) F(emg_samples) F(imu_samples) F(emg_missing) F(imu_missing) F(gaps) \
+          F(malformed) F(reconnects) F(connect_failures)
+
 #define TONUS_TO_F(f) out->f() = in.f;
 #define TONUS_TO_S(f) out->f() = in.f.data.data();
 #define TONUS_FROM_F(f) out->f = in.f();

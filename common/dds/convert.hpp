@@ -10,6 +10,7 @@
 #include "Coactivation_.h"
 #include "EmgSample_.h"
 #include "ImuSample_.h"
+#include "MyoStatus_.h"
 #include "ProcessStatus_.h"
 #include "RobotState_.h"
 #include "messages/messages.hpp"

@@ -33,6 +33,7 @@
 #include "Coactivation_PubSubTypes.h"
 #include "EmgSample_PubSubTypes.h"
 #include "ImuSample_PubSubTypes.h"
+#include "MyoStatus_PubSubTypes.h"
 #include "ProcessStatus_PubSubTypes.h"
 #include "RobotState_PubSubTypes.h"
 #include "dds/convert.hpp"

@@ -153,6 +153,24 @@ inline void Randomize(msg::ProcessStatus* m, std::mt19937_64& r) {
   for (int64_t* c : {&m->inputs, &m->outputs, &m->invalid, &m->failures}) *c = I64(r);
 }
 
+inline void Randomize(msg::MyoStatus* m, std::mt19937_64& r) {
+  m->stamp_ns = I64(r);
+  m->source_stamp_ns = I64(r);
+  m->armband = static_cast<uint8_t>(r() % 2);
+  Text(&m->address, r);
+  m->link = static_cast<uint8_t>(r() % 3);
+  m->battery = static_cast<int32_t>(r() % 101);
+  m->rssi = -static_cast<int32_t>(r() % 100);
+  m->seq = static_cast<uint32_t>(r());
+  m->exiting = true;
+  m->emg_rate_hz = D(r);
+  m->imu_rate_hz = D(r);
+  m->emg_jitter_ms = D(r);
+  for (uint64_t* c : {&m->emg_samples, &m->imu_samples, &m->emg_missing, &m->imu_missing, &m->gaps,
+                      &m->malformed, &m->reconnects, &m->connect_failures})
+    *c = r();
+}
+
 // Sample i (0-based) of the multi-process tests. dds_cyclone_sub.c has the same formula in C.
 inline msg::ArmStiffness StiffnessSample(int i) {
   msg::ArmStiffness m;

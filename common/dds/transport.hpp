@@ -36,6 +36,7 @@ inline constexpr char kProfileCommand[] = "tonus_command";
 inline constexpr char kProfileCalibration[] = "tonus_calibration";
 inline constexpr char kProfileReplayLossless[] = "tonus_replay_lossless";
 inline constexpr char kProfileStatus[] = "tonus_status";
+inline constexpr char kProfileMyoStatus[] = "tonus_myo_status";
 inline constexpr char kParticipantShm[] = "tonus_participant_shm";
 inline constexpr char kParticipantUdp[] = "tonus_participant_udp";
 inline constexpr char kParticipantUdpLocalhost[] = "tonus_participant_udp_localhost";
@@ -83,6 +84,10 @@ constexpr const char* DefaultProfile<msg::Calibration>() {
 template <>
 constexpr const char* DefaultProfile<msg::ProcessStatus>() {
   return kProfileStatus;
+}
+template <>
+constexpr const char* DefaultProfile<msg::MyoStatus>() {
+  return kProfileMyoStatus;
 }
 
 // Middleware status changes surfaced to the worker (the retuner's fail-safe needs the first two).

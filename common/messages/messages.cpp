@@ -64,6 +64,17 @@ bool operator==(const ProcessStatus& a, const ProcessStatus& b) {
          a.failures == b.failures;
 }
 
+bool operator==(const MyoStatus& a, const MyoStatus& b) {
+  return a.stamp_ns == b.stamp_ns && a.source_stamp_ns == b.source_stamp_ns &&
+         a.armband == b.armband && a.address == b.address && a.link == b.link &&
+         a.battery == b.battery && a.rssi == b.rssi && a.seq == b.seq && a.exiting == b.exiting &&
+         a.emg_rate_hz == b.emg_rate_hz && a.imu_rate_hz == b.imu_rate_hz &&
+         a.emg_jitter_ms == b.emg_jitter_ms && a.emg_samples == b.emg_samples &&
+         a.imu_samples == b.imu_samples && a.emg_missing == b.emg_missing &&
+         a.imu_missing == b.imu_missing && a.gaps == b.gaps && a.malformed == b.malformed &&
+         a.reconnects == b.reconnects && a.connect_failures == b.connect_failures;
+}
+
 std::string PostureFlagNames(uint32_t flags) {
   static constexpr struct {
     uint32_t bit;

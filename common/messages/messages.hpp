@@ -237,6 +237,33 @@ struct ProcessStatus {
   int64_t failures = -1;  // failed publishes (incl. writes blocked past max_blocking_time), ...
 };
 
+// rt/tonus/myo/status — what tonus-myo reports about one armband every status period and once
+// on exit (docs/acquisition.md). Diagnostics, not data: replay and record ignore it.
+enum class MyoLink : uint8_t { kDown = 0, kConnecting = 1, kStreaming = 2 };
+struct MyoStatus {
+  int64_t stamp_ns = 0;         // ns since the Unix epoch (system clock) when the counts were taken
+  int64_t source_stamp_ns = 0;  // ns, = stamp_ns
+  uint8_t armband = 0;          // 0 upper arm, 1 forearm (Armband)
+  BoundedString<17> address;    // "AA:BB:CC:DD:EE:FF"
+  uint8_t link = 0;             // MyoLink
+  int32_t battery = -1;         // percent 0..100, -1 unknown
+  int32_t rssi = 0;             // dBm (negative), 0 unknown
+  uint32_t seq = 0;             // status counter of this armband, 0 first
+  bool exiting = false;         // the last status, sent once on exit
+  double emg_rate_hz = 0.0;     // fitted EMG rate, 0 before the fit
+  double imu_rate_hz = 0.0;     // fitted IMU rate, 0 before the fit
+  double emg_jitter_ms = 0.0;   // ms, RMS EMG arrival delay about the fitted line
+  // Cumulative since the process started.
+  uint64_t emg_samples = 0;       // EMG samples published
+  uint64_t imu_samples = 0;       // IMU samples published
+  uint64_t emg_missing = 0;       // EMG samples known lost (seq jumps)
+  uint64_t imu_missing = 0;       // IMU samples known lost
+  uint64_t gaps = 0;              // stalls longer than 3 periods, EMG + IMU
+  uint64_t malformed = 0;         // notifications that did not decode (skipped)
+  uint64_t reconnects = 0;        // links re-established after a drop
+  uint64_t connect_failures = 0;  // failed connection attempts (timeout, wrong UUIDs, ...)
+};
+
 // Every data message type, in one list (used to instantiate per-type code: replay, record).
 #define TONUS_MSG_FOR_EACH_TYPE(X) \
   X(EmgSample)                     \
@@ -252,7 +279,8 @@ struct ProcessStatus {
 // Every type on the wire: the data types and the diagnostics (transports, CDR, conversion).
 #define TONUS_MSG_FOR_EACH_WIRE_TYPE(X) \
   TONUS_MSG_FOR_EACH_TYPE(X)            \
-  X(ProcessStatus)
+  X(ProcessStatus)                      \
+  X(MyoStatus)
 
 #define TONUS_MSG_CHECK_TRIVIAL(T)                                   \
   static_assert(std::is_trivially_copyable_v<T>, #T " must be POD"); \

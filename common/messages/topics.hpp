@@ -21,6 +21,7 @@ inline constexpr char kTopicImpedance[] = "rt/tonus/arm/impedance";
 inline constexpr char kTopicAdmittance[] = "rt/tonus/controller/admittance";
 inline constexpr char kTopicCalibration[] = "rt/tonus/calibration";
 inline constexpr char kTopicStatus[] = "rt/tonus/status";
+inline constexpr char kTopicMyoStatus[] = "rt/tonus/myo/status";
 
 // Compile-time facts about one message type: its default topic and its type names.
 template <class Msg>
@@ -44,10 +45,11 @@ TONUS_MSG_TRAITS(ArmImpedance, kTopicImpedance)
 TONUS_MSG_TRAITS(AdmittanceCommand, kTopicAdmittance)
 TONUS_MSG_TRAITS(Calibration, kTopicCalibration)
 TONUS_MSG_TRAITS(ProcessStatus, kTopicStatus)
+TONUS_MSG_TRAITS(MyoStatus, kTopicMyoStatus)
 #undef TONUS_MSG_TRAITS
 
 // All data topics, in data-flow order (for recorders and tools that list them; the status topic
-// rt/tonus/status is diagnostics and not among them).
+// rt/tonus/status and rt/tonus/myo/status are diagnostics and not among them).
 struct TopicInfo {
   std::string_view topic;
   std::string_view dds_type;

@@ -65,7 +65,7 @@ int Layout(Direction d, bool event, uint8_t cls, uint8_t id) {
       case kSystem:
         return id == kSystemHello ? 0 : -1;
       case kConnection:
-        return id == kConnectionDisconnect ? 3 : -1;
+        return id == kConnectionDisconnect ? 3 : id == kConnectionGetRssi ? 2 : -1;
       case kAttClient:
         return id >= 1 && id <= 6 ? 3 : -1;
       case kGap:
@@ -88,7 +88,7 @@ int Layout(Direction d, bool event, uint8_t cls, uint8_t id) {
     case kSystem:
       return id == kSystemReset ? 1 : id == kSystemHello ? 0 : -1;
     case kConnection:
-      return id == kConnectionDisconnect ? 1 : -1;
+      return id == kConnectionDisconnect || id == kConnectionGetRssi ? 1 : -1;
     case kAttClient:
       switch (id) {
         case kAttReadByGroupType:
@@ -224,6 +224,9 @@ std::vector<uint8_t> CmdConnectDirect(const Address& a, uint8_t address_type, ui
 std::vector<uint8_t> CmdDisconnect(uint8_t connection) {
   return EncodeFrame(false, kConnection, kConnectionDisconnect, Payload().U8(connection));
 }
+std::vector<uint8_t> CmdGetRssi(uint8_t connection) {
+  return EncodeFrame(false, kConnection, kConnectionGetRssi, Payload().U8(connection));
+}
 std::vector<uint8_t> CmdFindInformation(uint8_t connection, uint16_t start, uint16_t end) {
   return EncodeFrame(false, kAttClient, kAttFindInformation,
                      Payload().U8(connection).U16(start).U16(end));
@@ -322,6 +325,13 @@ bool DecodeResult(const Frame& f, Result* out) {
     out->connection = f.payload[0];
     out->result = U16(&f.payload[1]);
   }
+  return true;
+}
+
+bool DecodeRssi(const Frame& f, uint8_t* connection, int8_t* rssi) {
+  if (f.event || f.cls != kConnection || f.id != kConnectionGetRssi || f.length != 2) return false;
+  *connection = f.payload[0];
+  *rssi = static_cast<int8_t>(f.payload[1]);
   return true;
 }
 

@@ -35,6 +35,7 @@ enum : uint8_t {
   kSystemReset = 0,
   kSystemHello = 1,
   kConnectionDisconnect = 0,
+  kConnectionGetRssi = 1,
   kAttReadByGroupType = 1,
   kAttFindInformation = 3,
   kAttReadByHandle = 4,
@@ -179,6 +180,7 @@ std::vector<uint8_t> CmdSetScanParameters(uint16_t interval, uint16_t window, bo
 std::vector<uint8_t> CmdConnectDirect(const Address& a, uint8_t address_type, uint16_t interval_min,
                                       uint16_t interval_max, uint16_t timeout, uint16_t latency);
 std::vector<uint8_t> CmdDisconnect(uint8_t connection);
+std::vector<uint8_t> CmdGetRssi(uint8_t connection);  // response {connection u8, rssi int8 dBm}
 std::vector<uint8_t> CmdFindInformation(uint8_t connection, uint16_t start, uint16_t end);
 std::vector<uint8_t> CmdReadByHandle(uint8_t connection, uint16_t handle);
 std::vector<uint8_t> CmdAttributeWrite(uint8_t connection, uint16_t handle, const uint8_t* data,
@@ -239,6 +241,7 @@ bool Decode(const Frame& f, ProcedureCompleted* out);
 bool Decode(const Frame& f, InformationFound* out);
 bool Decode(const Frame& f, AttributeValue* out);
 bool DecodeResult(const Frame& f, Result* out);  // any response carrying a result
+bool DecodeRssi(const Frame& f, uint8_t* connection, int8_t* rssi);  // connection_get_rssi
 
 // Advertising data: true when it lists the 128-bit `uuid` (AD types 0x06/0x07); the name (AD
 // 0x08/0x09) goes to *name when present.

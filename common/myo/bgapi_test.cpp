@@ -87,6 +87,29 @@ TEST(Bgapi, ConnectionStatusScanResponseAndResults) {
   EXPECT_EQ(r.connection, 1);
 }
 
+// connection_get_rssi (class 3, id 1): command {connection}, response {connection, rssi int8}.
+TEST(Bgapi, GetRssi) {
+  EXPECT_EQ(CmdGetRssi(2), (std::vector<uint8_t>{0x00, 0x01, 0x03, 0x01, 0x02}));
+  // response: connection 2, rssi -67 dBm (0xbd)
+  const std::vector<uint8_t> bytes = {0x00, 0x02, 0x03, 0x01, 0x02, 0xbd};
+  const auto frames = ParseAll(Direction::kFromDongle, bytes, nullptr, 3);
+  ASSERT_EQ(frames.size(), 1u);
+  uint8_t conn = 0;
+  int8_t rssi = 0;
+  ASSERT_TRUE(DecodeRssi(frames[0], &conn, &rssi));
+  EXPECT_EQ(conn, 2);
+  EXPECT_EQ(rssi, -67);
+  // A disconnect response (class 3, id 0) is not an RSSI answer.
+  const auto other =
+      ParseAll(Direction::kFromDongle, {0x00, 0x03, 0x03, 0x00, 0x02, 0x00, 0x00}, nullptr, 3);
+  ASSERT_EQ(other.size(), 1u);
+  EXPECT_FALSE(DecodeRssi(other[0], &conn, &rssi));
+  // As the dongle sees the command.
+  const auto cmd = ParseAll(Direction::kToDongle, CmdGetRssi(2), nullptr, 1);
+  ASSERT_EQ(cmd.size(), 1u);
+  EXPECT_EQ(cmd[0].payload[0], 2);
+}
+
 TEST(Bgapi, ResynchronisesAfterGarbage) {
   std::vector<uint8_t> bytes = {0xff, 0x13, 0x42, 0x80, 0xff, 0x00, 0x99};  // garbage
   bytes.insert(bytes.end(), kDisconnected.begin(), kDisconnected.end());

@@ -11,6 +11,7 @@ bled112:
   procedure_timeout_s: 2.0  # s for a response / procedure_completed, > 0
   backoff_initial_s: 0.25   # s before the first reconnection attempt, doubled per failure, > 0
   backoff_max_s: 5.0        # s, the backoff's bound, >= backoff_initial_s
+  rssi_period_s: 1.0        # s between RSSI reads of a streaming armband (rt/tonus/myo/status), > 0
 stamps:                     # per-sample stamp reconstruction (myo/stamps.hpp)
   emg:
     window: 2000            # notifications in the drift fit (2 samples each: 20 s), 8..4096

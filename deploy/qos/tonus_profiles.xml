@@ -242,6 +242,26 @@
       </qos>
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
     </data_reader>
+    <!-- Armband status (rt/tonus/myo/status): tonus-myo, one per armband each second and once on exit. As tonus_status, but the writer keeps the last 2 (one per armband: the type has no key), so a late reader gets both armbands' latest. -->
+    <data_writer profile_name="tonus_myo_status">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind><max_blocking_time><sec>0</sec><nanosec>100000000</nanosec></max_blocking_time></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <!-- Armband status (reader side): 64 deep, a reader taking at a few Hz keeps every status. -->
+    <data_reader profile_name="tonus_myo_status">
+      <topic><historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
     <!-- Replay as fast as possible, without loss: reliable keep all (max 4096 samples in flight), SYNCHRONOUS writer (a heartbeat never announces a sample that is not on the wire yet: with an asynchronous writer a late-joining Cyclone DDS / ROS 2 reader skipped every announced-but-unsent sample, docs/dds.md), write() blocks up to 60 s while the history is full (end-to-end backpressure; a stalled reader holds the writers back), fast heartbeats (10 ms) so acks free the history quickly. Lossless processes also announce a 120 s participant lease (DdsConfig::lease_duration_s). -->
     <data_writer profile_name="tonus_replay_lossless">
       <topic><historyQos><kind>KEEP_ALL</kind></historyQos><resourceLimitsQos><max_samples>4096</max_samples><max_instances>1</max_instances><max_samples_per_instance>4096</max_samples_per_instance><allocated_samples>256</allocated_samples></resourceLimitsQos></topic>

@@ -4,10 +4,14 @@
 // arrived: same values (EMG exact, IMU as the Myo's int16 quantisation of the CSV text,
 // computed here independently), stamps within one sample period of the emulated sensor time,
 // seq and stamps strictly increasing (no duplicate, no reordering), and lost stretches (link
-// drop, stall, malformed packet) visible as seq jumps of the right size.
+// drop, stall, malformed packet) visible as seq jumps of the right size. rt/tonus/myo/status
+// is counted against the same samples: per armband, its last (exiting) status holds the
+// numbers of samples that arrived and of the seq jumps, battery, RSSI and link state as the
+// emulator set them, reconnects and connection failures as the faults caused them.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
 
 #include "dds/domain_lease.hpp"
@@ -80,6 +84,9 @@ class AcquisitionDds : public ::testing::Test {
     o.queue_capacity = 1024;
     auto emg_sub = transport.CreateSubscriber<msg::EmgSample>(o);
     auto imu_sub = transport.CreateSubscriber<msg::ImuSample>(o);
+    dds::EndpointOptions so;  // tonus_myo_status, as tonus-myo publishes it
+    so.queue_capacity = 1024;
+    auto status_sub = transport.CreateSubscriber<msg::MyoStatus>(so);
     const std::string link = *dir_ / "dongle";
     std::vector<std::string> em = {kBin + "/tonus-myo-emulator",
                                    "--bled112",
@@ -102,6 +109,7 @@ class AcquisitionDds : public ::testing::Test {
     const auto drain = [&] {
       emg_sub->Drain([&](const msg::EmgSample& m) { emg.push_back(m); });
       imu_sub->Drain([&](const msg::ImuSample& m) { imu.push_back(m); });
+      status_sub->Drain([&](const msg::MyoStatus& m) { status.push_back(m); });
     };
     const auto end = std::chrono::steady_clock::now() + 60s;
     std::chrono::steady_clock::time_point exited{};
@@ -123,6 +131,13 @@ class AcquisitionDds : public ::testing::Test {
     }
     myo.Signal(SIGINT);
     myo_code = myo.Wait(20s);
+    // The exiting statuses were written before tonus-myo exited; reliable delivery may still
+    // be under way: wait (bounded) until both armbands' last status is here.
+    const auto status_end = std::chrono::steady_clock::now() + 5s;
+    while (std::chrono::steady_clock::now() < status_end && LastStatus(0) == nullptr) {
+      transport.activity().WaitFor(20ms);
+      drain();
+    }
     drain();
     emulator_code = emulator.exit_code();
     emulator_err = emulator.err();
@@ -181,6 +196,63 @@ class AcquisitionDds : public ::testing::Test {
         << " stamps off by a period or more (worst " << worst * 1e-6 << " ms)";
     EXPECT_LT(worst, 100e6) << kind << " band " << band;
   }
+  // The last status of `band` (the one sent on exit), nullptr when it did not arrive.
+  const msg::MyoStatus* LastStatus(int band) const {
+    for (auto it = status.rbegin(); it != status.rend(); ++it)
+      if (it->armband == band && it->exiting) return &*it;
+    return nullptr;
+  }
+  // Per armband: seq 0, 1, 2, ... without repeats, one exiting status last, its counts equal
+  // to what arrived on the data topics.
+  void CheckStatus(int band, const std::string& address, int battery, int rssi) {
+    std::vector<msg::MyoStatus> mine;
+    for (const auto& m : status)
+      if (m.armband == band) mine.push_back(m);
+    ASSERT_GE(mine.size(), 2u) << "band " << band << ": a status each second and one on exit";
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      ASSERT_EQ(mine[i].seq, i) << "band " << band;
+      ASSERT_EQ(mine[i].exiting, i + 1 == mine.size()) << "band " << band << " status " << i;
+      EXPECT_EQ(mine[i].address.View(), address);
+      EXPECT_EQ(mine[i].stamp_ns, mine[i].source_stamp_ns);
+      if (i > 0) {
+        EXPECT_GE(mine[i].emg_samples, mine[i - 1].emg_samples);
+        EXPECT_GE(mine[i].stamp_ns, mine[i - 1].stamp_ns);
+      }
+    }
+    const msg::MyoStatus& last = mine.back();
+    uint64_t n_emg = 0, n_imu = 0, emg_jumps = 0, imu_jumps = 0;
+    const msg::EmgSample* pe = nullptr;
+    for (const auto& m : emg) {
+      if (m.armband != band) continue;
+      if (pe != nullptr) emg_jumps += m.seq - pe->seq - 1;
+      pe = &m;
+      ++n_emg;
+    }
+    const msg::ImuSample* pi = nullptr;
+    for (const auto& m : imu) {
+      if (m.armband != band) continue;
+      if (pi != nullptr) imu_jumps += m.seq - pi->seq - 1;
+      pi = &m;
+      ++n_imu;
+    }
+    EXPECT_EQ(last.emg_samples, n_emg) << "band " << band;
+    EXPECT_EQ(last.imu_samples, n_imu) << "band " << band;
+    EXPECT_EQ(last.emg_missing, emg_jumps) << "band " << band;
+    EXPECT_EQ(last.imu_missing, imu_jumps) << "band " << band;
+    EXPECT_EQ(last.battery, battery) << "band " << band;
+    if (n_emg > 0) {
+      EXPECT_EQ(last.rssi, rssi) << "band " << band;  // read once a second while streaming
+      // The exiting status says down (the emulator had gone, or tonus-myo disconnected): one
+      // before it said streaming.
+      bool streaming = false;
+      for (const auto& m : mine)
+        streaming = streaming || m.link == static_cast<uint8_t>(msg::MyoLink::kStreaming);
+      EXPECT_TRUE(streaming) << "band " << band;
+      EXPECT_NEAR(last.emg_rate_hz, 200.0, 1.0) << "band " << band;
+      EXPECT_NEAR(last.imu_rate_hz, 50.0, 0.5) << "band " << band;
+    }
+  }
+
   void ExpectValues(const msg::EmgSample& m, int band, std::size_t row) {
     for (int c = 0; c < 8; ++c)
       ASSERT_EQ(m.emg[c], std::stoi(emg_[band].at(row).at(c + 1))) << "row " << row;
@@ -199,6 +271,7 @@ class AcquisitionDds : public ::testing::Test {
   std::vector<std::vector<std::string>> emg_[2], q_[2], a_[2], g_[2];
   std::vector<msg::EmgSample> emg;
   std::vector<msg::ImuSample> imu;
+  std::vector<msg::MyoStatus> status;
   std::vector<Sent> sent;
   int myo_code = -1, emulator_code = -1;
   double emulator_late_ms = 0;  // worst emulator lateness beyond its burst model
@@ -228,6 +301,11 @@ TEST_F(AcquisitionDds, OneArmbandTwoLoopsAndItsCsv) {
     for (int c = 0; c < 8; ++c) ASSERT_EQ(std::stoi(rows[i][c + 1]), emg[i].emg[c]);
   }
   EXPECT_EQ(CsvRows(FindFile(*dir_ / "csv/upper_arm", "orientation")).size(), imu.size());
+  CheckStatus(0, "C0:FF:EE:00:00:01", 87, -52);
+  for (const auto& m : status) EXPECT_EQ(m.armband, 0) << "no forearm configured";
+  ASSERT_NE(LastStatus(0), nullptr);
+  EXPECT_EQ(LastStatus(0)->reconnects, 0u);
+  EXPECT_EQ(LastStatus(0)->malformed, 0u);
 }
 
 TEST_F(AcquisitionDds, TwoArmbandsThroughDropStallMalformedAndGarbage) {
@@ -257,8 +335,47 @@ TEST_F(AcquisitionDds, TwoArmbandsThroughDropStallMalformedAndGarbage) {
   if (!Overloaded()) {
     EXPECT_NEAR(static_cast<double>(jumps), static_cast<double>(lost), 1.0);
   }
-  // tonus-myo's own summary line (stdout) counts the malformed packet and the reconnect.
-  EXPECT_NE(myo_out.find("upper_arm emg"), std::string::npos) << myo_out;
+  // The status topic reports the faults: the malformed packet, the stall as a gap, the
+  // forearm's reconnection.
+  CheckStatus(0, "C0:FF:EE:00:00:01", 87, -52);
+  CheckStatus(1, "C0:FF:EE:00:00:02", 64, -61);
+  ASSERT_NE(LastStatus(0), nullptr);
+  ASSERT_NE(LastStatus(1), nullptr);
+  EXPECT_EQ(LastStatus(0)->malformed, 1u);
+  EXPECT_EQ(LastStatus(0)->reconnects, 0u);
+  EXPECT_GE(LastStatus(0)->gaps, 1u);
+  EXPECT_EQ(LastStatus(1)->malformed, 0u);
+  EXPECT_EQ(LastStatus(1)->reconnects, 1u);
+  // The forearm was seen down (or reconnecting) in between.
+  bool forearm_was_down = false;
+  for (const auto& m : status)
+    if (m.armband == 1 && m.seq > 0 && m.link != static_cast<uint8_t>(msg::MyoLink::kStreaming))
+      forearm_was_down = true;
+  // Reported, not asserted: with a status each second a 0.6 s drop may fall between two.
+  std::printf("forearm seen down in a status: %s\n", forearm_was_down ? "yes" : "no");
+}
+
+// A device at the forearm's address whose GATT table is not a Myo's (another base UUID):
+// tonus-myo refuses it, retries with backoff, reports it down with its failed attempts, and
+// the upper arm streams on unaffected.
+TEST_F(AcquisitionDds, WrongUuidsAreRefusedAndReported) {
+  RunSession({"--myo-forearm", session_ + "/forearm", "--faults", "wronguuid:forearm"}, {});
+  ASSERT_EQ(emulator_code, 0) << emulator_err;
+  ASSERT_EQ(myo_code, 0) << myo_err;
+  uint64_t jumps = 0, lost = 0;
+  Check("emg", 0, emg, 5'000'000, emg_[0].size() / 2 * 2, &jumps, &lost);
+  EXPECT_EQ(lost, 0u);
+  for (const auto& s : sent) EXPECT_EQ(s.band, 0) << "the forearm never streams";
+  for (const auto& m : emg) ASSERT_EQ(m.armband, 0);
+  for (const auto& m : imu) ASSERT_EQ(m.armband, 0);
+  CheckStatus(0, "C0:FF:EE:00:00:01", 87, -52);
+  CheckStatus(1, "C0:FF:EE:00:00:02", -1, 0);
+  const msg::MyoStatus* fore = LastStatus(1);
+  ASSERT_NE(fore, nullptr);
+  EXPECT_NE(fore->link, static_cast<uint8_t>(msg::MyoLink::kStreaming));
+  EXPECT_GE(fore->connect_failures, 2u) << "refused, then retried with backoff";
+  EXPECT_EQ(fore->emg_samples, 0u);
+  EXPECT_EQ(LastStatus(0)->connect_failures, 0u);
 }
 
 TEST_F(AcquisitionDds, BadInputsExitOneNamingTheValue) {
@@ -272,6 +389,11 @@ TEST_F(AcquisitionDds, BadInputsExitOneNamingTheValue) {
                   *dir_ / "b.out", *dir_ / "b.err");
   EXPECT_EQ(bad_fault.Wait(20s), 1);
   EXPECT_NE(bad_fault.err().find("explode"), std::string::npos) << bad_fault.err();
+  std::ofstream(*dir_ / "m.yaml") << "bled112:\n  rssi_period_s: -2\n";
+  Child bad_rssi({kBin + "/tonus-myo", "--port", *dir_ / "nothing", "--config", *dir_ / "m.yaml"},
+                 *dir_ / "c.out", *dir_ / "c.err");
+  EXPECT_EQ(bad_rssi.Wait(20s), 1);
+  EXPECT_NE(bad_rssi.err().find("rssi_period_s = -2"), std::string::npos) << bad_rssi.err();
 }
 
 }  // namespace

@@ -33,6 +33,8 @@ bool Bled112Config::IsValid(std::string* why) const {
     s << "bled112.backoff_initial_s = " << backoff_initial_s << " must be > 0";
   else if (!(backoff_max_s >= backoff_initial_s))
     s << "bled112.backoff_max_s = " << backoff_max_s << " must be >= backoff_initial_s";
+  else if (!(rssi_period_s > 0))
+    s << "bled112.rssi_period_s = " << rssi_period_s << " must be > 0";
   if (why != nullptr) *why = s.str();
   return s.str().empty();
 }
@@ -144,8 +146,10 @@ bool Bled112Client::Request(const std::vector<uint8_t>& frame, Result* result) {
 
 void Bled112Client::Dispatch(const Frame& f) {
   if (!f.event) {
-    if (f.cls == want_cls_ && f.id == want_id_ && DecodeResult(f, &response_))
+    if (f.cls == want_cls_ && f.id == want_id_ && DecodeResult(f, &response_)) {
+      response_frame_ = f;
       have_response_ = true;
+    }
     return;
   }
   const int64_t arrival = clock_();
@@ -244,6 +248,7 @@ void Bled112Client::Fail(Band& band, const std::string& why) {
   Result r;
   if (band.conn >= 0 && fd_ >= 0) Request(CmdDisconnect(static_cast<uint8_t>(band.conn)), &r);
   band.conn = -1;
+  ++band.connect_failures;
   band.backoff_s = std::min(config_.backoff_max_s,
                             band.backoff_s == 0 ? config_.backoff_initial_s : 2 * band.backoff_s);
   band.retry_at = Now() + static_cast<int64_t>(band.backoff_s * 1e9);
@@ -382,6 +387,18 @@ void Bled112Client::Connect(std::size_t b) {
   sink_->OnLink(static_cast<int>(b), LinkState::kStreaming);
 }
 
+// connection_get_rssi: the dongle's view of the link's signal strength.
+void Bled112Client::ReadRssi(std::size_t b) {
+  Band& band = bands_[b];
+  band.rssi_at = Now() + static_cast<int64_t>(config_.rssi_period_s * 1e9);
+  Result r;
+  uint8_t conn = 0;
+  int8_t rssi = 0;
+  if (band.conn >= 0 && Request(CmdGetRssi(static_cast<uint8_t>(band.conn)), &r) &&
+      DecodeRssi(response_frame_, &conn, &rssi) && conn == band.conn && rssi < 0)
+    sink_->OnRssi(static_cast<int>(b), rssi);
+}
+
 void Bled112Client::Step(int64_t budget_ns) {
   if (!EnsurePort()) {
     std::this_thread::sleep_for(std::chrono::nanoseconds(
@@ -391,6 +408,12 @@ void Bled112Client::Step(int64_t budget_ns) {
   for (std::size_t b = 0; b < bands_.size(); ++b) {
     if (bands_[b].state == LinkState::kDisconnected && Now() >= bands_[b].retry_at) {
       Connect(b);
+      return;
+    }
+  }
+  for (std::size_t b = 0; b < bands_.size(); ++b) {
+    if (bands_[b].state == LinkState::kStreaming && Now() >= bands_[b].rssi_at) {
+      ReadRssi(b);
       return;
     }
   }

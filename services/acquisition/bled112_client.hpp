@@ -34,7 +34,8 @@ class MyoSink {
   virtual void OnImu(int band, int64_t arrival_ns, const myo::ImuNotification& n) = 0;
   virtual void OnBattery(int band, uint8_t percent) = 0;
   virtual void OnLink(int band, LinkState state) = 0;
-  virtual void OnMalformed(int band) = 0;  // a payload that did not decode
+  virtual void OnMalformed(int band) = 0;            // a payload that did not decode
+  virtual void OnRssi(int /*band*/, int /*dbm*/) {}  // signal strength, about once a second
 };
 
 struct Bled112Config {
@@ -44,6 +45,7 @@ struct Bled112Config {
   double procedure_timeout_s = 2.0;    // s for a response or procedure_completed
   double backoff_initial_s = 0.25;     // s before the first retry; doubles each failure
   double backoff_max_s = 5.0;          // s, upper bound of the backoff
+  double rssi_period_s = 1.0;          // s between RSSI reads of a streaming armband
   bool IsValid(std::string* why) const;
 };
 
@@ -76,6 +78,9 @@ class Bled112Client {
   uint64_t reconnects(int band) const {
     return bands_.at(static_cast<std::size_t>(band)).reconnects;
   }
+  uint64_t connect_failures(int band) const {
+    return bands_.at(static_cast<std::size_t>(band)).connect_failures;
+  }
   const bgapi::ParserStats& parser_stats() const { return parser_.stats(); }
   uint64_t port_failures() const { return port_failures_; }
 
@@ -92,11 +97,14 @@ class Bled112Client {
     int64_t retry_at = 0;
     double backoff_s = 0;
     uint64_t reconnects = 0;
+    uint64_t connect_failures = 0;
+    int64_t rssi_at = 0;  // steady ns of the next RSSI read
     bool ever_streamed = false;
   };
   bool EnsurePort();
   void LosePort();
   void Connect(std::size_t b);
+  void ReadRssi(std::size_t b);
   bool Discover(Band& band);
   bool Write(Band& band, uint16_t handle, const uint8_t* data, std::size_t n);
   int ReadBattery(Band& band);
@@ -122,6 +130,7 @@ class Bled112Client {
   bool have_response_ = false;
   uint8_t want_cls_ = 0, want_id_ = 0;
   bgapi::Result response_;
+  bgapi::Frame response_frame_;  // the response itself (for layouts other than a result)
   bool have_status_ = false;
   bgapi::ConnectionStatus status_;
   bool have_completed_ = false;

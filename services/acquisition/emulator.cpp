@@ -37,8 +37,11 @@ struct Attr {
 std::vector<uint8_t> U16Uuid(uint16_t v) {
   return {static_cast<uint8_t>(v & 0xff), static_cast<uint8_t>(v >> 8)};
 }
-std::vector<uint8_t> MyoUuidBytes(myo::MyoId id) {
-  const auto u = myo::MyoUuid(id);
+// wrong: the same short ids on another base UUID (fault "wronguuid": a device that is not a Myo,
+// or a firmware with other UUIDs): tonus-myo must refuse it.
+std::vector<uint8_t> MyoUuidBytes(myo::MyoId id, bool wrong = false) {
+  auto u = myo::MyoUuid(id);
+  if (wrong) u[0] ^= 0x5a;  // byte 0 of the LSB-first form: part of the base, not the short id
   return {u.begin(), u.end()};
 }
 
@@ -52,7 +55,7 @@ enum : uint16_t {
   kHImuCccd = 0x0023,
   kHEmg0 = 0x002a,  // EMG i value at kHEmg0 + 3 i, its CCCD one above
 };
-std::vector<Attr> GattTable() {
+std::vector<Attr> GattTable(bool wrong) {
   using myo::MyoId;
   std::vector<Attr> t = {
       {0x0001, U16Uuid(myo::kUuidPrimaryService)},
@@ -60,14 +63,14 @@ std::vector<Attr> GattTable() {
       {kHName, U16Uuid(myo::kUuidDeviceName)},
       {0x0010, U16Uuid(myo::kUuidPrimaryService)},
       {0x0011, U16Uuid(myo::kUuidCharacteristicDecl)},
-      {kHCommand, MyoUuidBytes(MyoId::kCommandCharacteristic)},
+      {kHCommand, MyoUuidBytes(MyoId::kCommandCharacteristic, wrong)},
       {0x0018, U16Uuid(myo::kUuidPrimaryService)},
       {0x0019, U16Uuid(myo::kUuidCharacteristicDecl)},
       {kHBattery, U16Uuid(myo::kUuidBatteryLevel)},
       {kHBatteryCccd, U16Uuid(myo::kUuidClientConfig)},
       {0x0020, U16Uuid(myo::kUuidPrimaryService)},
       {0x0021, U16Uuid(myo::kUuidCharacteristicDecl)},
-      {kHImu, MyoUuidBytes(MyoId::kImuDataCharacteristic)},
+      {kHImu, MyoUuidBytes(MyoId::kImuDataCharacteristic, wrong)},
       {kHImuCccd, U16Uuid(myo::kUuidClientConfig)},
       {0x0028, U16Uuid(myo::kUuidPrimaryService)},
   };
@@ -76,7 +79,7 @@ std::vector<Attr> GattTable() {
   for (uint16_t i = 0; i < 4; ++i) {
     const auto h = static_cast<uint16_t>(kHEmg0 + 3 * i);
     t.push_back({static_cast<uint16_t>(h - 1), U16Uuid(myo::kUuidCharacteristicDecl)});
-    t.push_back({h, MyoUuidBytes(emg[i])});
+    t.push_back({h, MyoUuidBytes(emg[i], wrong)});
     t.push_back({static_cast<uint16_t>(h + 1), U16Uuid(myo::kUuidClientConfig)});
   }
   return t;
@@ -88,6 +91,8 @@ struct Band {
   recording::MyoCsvData data;
   int64_t first_us = 0;  // set by the emulator (common origin)
   bool silent = false;
+  bool wrong_uuid = false;  // fault "wronguuid": a GATT table on another base UUID
+  std::vector<Attr> table;  // GATT table of this armband
   bool available = true;
   int conn = -1;  // connection handle while connected
   bool cccd_imu = false, cccd_emg[4] = {false, false, false, false};
@@ -110,7 +115,6 @@ struct Band {
 class Emulator {
  public:
   Emulator(const EmulatorConfig& c, int master) : c_(c), master_(master) {
-    table_ = GattTable();
     if (c.armbands.empty() || c.armbands.size() > 2)
       throw std::invalid_argument("the emulator takes 1 or 2 armbands, not " +
                                   std::to_string(c.armbands.size()));
@@ -131,7 +135,9 @@ class Emulator {
         if (f.band != static_cast<int>(b)) continue;
         if (f.kind == Fault::Kind::kSilent) band.silent = true;
         if (f.kind == Fault::Kind::kLowBattery) band.cfg.battery = 4;
+        if (f.kind == Fault::Kind::kWrongUuid) band.wrong_uuid = true;
       }
+      band.table = GattTable(band.wrong_uuid);
       myo::BurstPattern p = c.burst;
       p.seed = c.burst.seed + 1000 * b;
       band.burst = std::make_unique<myo::BurstModel>(p, 0);
@@ -221,6 +227,11 @@ class Emulator {
       }
       return;
     }
+    if (f.cls == kConnection && f.id == kConnectionGetRssi) {
+      const Band* b = ByConn(p[0]);
+      return Send(false, kConnection, kConnectionGetRssi,
+                  Payload().U8(p[0]).U8(static_cast<uint8_t>(b ? b->cfg.rssi : 0)));
+    }
     if (f.cls == kGap) {
       switch (f.id) {
         case kGapSetScanParameters:
@@ -264,21 +275,22 @@ class Emulator {
     switch (f.id) {
       case kAttFindInformation: {
         const uint16_t h2 = static_cast<uint16_t>(p[3] | (p[4] << 8));
-        for (const auto& a : table_)
+        for (const auto& a : b->table)
           if (a.handle >= h1 && a.handle <= h2)
             Send(true, kAttClient, kEvtAttFindInformationFound,
                  Payload().U8(conn).U16(a.handle).Array(a.uuid.data(), a.uuid.size()));
         return Send(true, kAttClient, kEvtAttProcedureCompleted, Payload().U8(conn).U16(0).U16(h2));
       }
       case kAttReadByGroupType: {
-        for (std::size_t i = 0; i < table_.size(); ++i) {
-          if (table_[i].uuid != U16Uuid(myo::kUuidPrimaryService)) continue;
+        const auto& table = b->table;
+        for (std::size_t i = 0; i < table.size(); ++i) {
+          if (table[i].uuid != U16Uuid(myo::kUuidPrimaryService)) continue;
           std::size_t j = i + 1;
-          while (j < table_.size() && table_[j].uuid != U16Uuid(myo::kUuidPrimaryService)) ++j;
-          const uint16_t end = table_[j - 1].handle;
-          const auto& inner = i + 2 < table_.size() ? table_[i + 2].uuid : table_[i].uuid;
+          while (j < table.size() && table[j].uuid != U16Uuid(myo::kUuidPrimaryService)) ++j;
+          const uint16_t end = table[j - 1].handle;
+          const auto& inner = i + 2 < table.size() ? table[i + 2].uuid : table[i].uuid;
           Send(true, kAttClient, kEvtAttGroupFound,
-               Payload().U8(conn).U16(table_[i].handle).U16(end).Array(inner.data(), inner.size()));
+               Payload().U8(conn).U16(table[i].handle).U16(end).Array(inner.data(), inner.size()));
         }
         return Send(true, kAttClient, kEvtAttProcedureCompleted,
                     Payload().U8(conn).U16(0).U16(0xffff));
@@ -366,9 +378,9 @@ class Emulator {
       return;
     }
     next_scan_ = now + 100'000'000;
-    const auto uuid = myo::MyoUuid(myo::MyoId::kControlService);
     for (const auto& b : bands_) {
       if (b.conn >= 0 || !b.available) continue;
+      const auto uuid = MyoUuidBytes(myo::MyoId::kControlService, b.wrong_uuid);
       Payload adv;
       adv.U8(2).U8(0x01).U8(0x06).U8(17).U8(0x07).Bytes(uuid.data(), uuid.size());
       Send(true, bgapi::kGap, bgapi::kEvtGapScanResponse,
@@ -572,7 +584,6 @@ class Emulator {
 
   EmulatorConfig c_;
   int master_;
-  std::vector<Attr> table_;
   std::vector<Band> bands_;
   int64_t first_ns_ = 0;
   int64_t s0_ = 0, s0_sys_ = 0;
@@ -622,10 +633,14 @@ std::vector<Fault> ParseFaults(const std::string& spec) {
       f.kind = Fault::Kind::kSilent;
     else if (kind == "lowbattery")
       f.kind = Fault::Kind::kLowBattery;
+    else if (kind == "wronguuid")
+      f.kind = Fault::Kind::kWrongUuid;
     else
       throw std::invalid_argument("fault '" + item + "': kind '" + kind +
-                                  "' is not drop, stall, malformed, garbage, silent or lowbattery");
-    const bool timed = f.kind != Fault::Kind::kSilent && f.kind != Fault::Kind::kLowBattery;
+                                  "' is not drop, stall, malformed, garbage, silent, lowbattery "
+                                  "or wronguuid");
+    const bool timed = f.kind != Fault::Kind::kSilent && f.kind != Fault::Kind::kLowBattery &&
+                       f.kind != Fault::Kind::kWrongUuid;
     if (timed) {
       if (at == std::string::npos)
         throw std::invalid_argument("fault '" + item + "': needs @T (s after streaming starts)");

@@ -33,6 +33,7 @@ struct Fault {
     kGarbage,     // 9 bytes of noise on the serial line at T
     kSilent,      // the armband never answers a connection (T, D unused)
     kLowBattery,  // battery reads 4 %
+    kWrongUuid,   // the GATT table (and the advertisement) on another base UUID: not a Myo
   };
   Kind kind = Kind::kDrop;
   double at_s = 0.0;

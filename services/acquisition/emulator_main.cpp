@@ -45,9 +45,10 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   app.add_option("--loops", config.loops, "passes over the recordings (default 1)")
       ->check(CLI::Range(1, 1000000));
-  app.add_option("--faults", faults,
-                 "comma-separated kind@T[+D][:upper|forearm], T and D in s after streaming "
-                 "starts: drop@T+D, stall@T+D, malformed@T, garbage@T, silent, lowbattery");
+  app.add_option(
+      "--faults", faults,
+      "comma-separated kind@T[+D][:upper|forearm], T and D in s after streaming "
+      "starts: drop@T+D, stall@T+D, malformed@T, garbage@T, silent, lowbattery, wronguuid");
   app.add_option("--seed", seed, "seed of the burst pattern (default 1)");
   app.add_option("--sent-log", config.sent_log,
                  "write kind,band,row,loop,sensor_ns,sent_ns of every sample sent here (CSV)");

@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
   bool scan = false;
   return service::RunService(
       argc, argv, "myo",
-      "Live Myo acquisition (BLED112 dongle): publishes rt/tonus/myo/emg and rt/tonus/myo/imu.",
+      "Live Myo acquisition (BLED112 dongle): publishes rt/tonus/myo/emg, rt/tonus/myo/imu and "
+      "rt/tonus/myo/status.",
       [&](CLI::App& app) {
         app.add_option("--backend", backend, "bled112 | bluez (default: config 'backend', bled112)")
             ->check(CLI::IsMember({"bled112", "bluez"}));
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
         reader.Number("bled112.procedure_timeout_s", &config.bled112.procedure_timeout_s);
         reader.Number("bled112.backoff_initial_s", &config.bled112.backoff_initial_s);
         reader.Number("bled112.backoff_max_s", &config.bled112.backoff_max_s);
+        reader.Number("bled112.rssi_period_s", &config.bled112.rssi_period_s);
         for (auto [name, s] : {std::pair<const char*, myo::StampConfig*>{"emg", &config.emg_stamps},
                                {"imu", &config.imu_stamps}}) {
           const std::string p = std::string("stamps.") + name + ".";
@@ -109,8 +111,10 @@ int main(int argc, char** argv) {
           return 0;
         }
         auto transport = ctx.MakeTransport();
+        dds::EndpointOptions status;  // tonus_myo_status, even under --lossless (diagnostics)
+        status.counted = false;       // as rt/tonus/status: not in the transport's totals
         acquisition::MyoNode node(config, *transport, ctx.Endpoint<msg::EmgSample>(),
-                                  ctx.Endpoint<msg::ImuSample>());
+                                  ctx.Endpoint<msg::ImuSample>(), status);
         return node.Run(ctx.shutdown());
       });
 }

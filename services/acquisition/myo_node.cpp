@@ -56,10 +56,12 @@ bool MyoNodeConfig::IsValid(std::string* why) const {
 }
 
 MyoNode::MyoNode(const MyoNodeConfig& config, dds::Transport& transport,
-                 const dds::EndpointOptions& emg_options, const dds::EndpointOptions& imu_options)
+                 const dds::EndpointOptions& emg_options, const dds::EndpointOptions& imu_options,
+                 const dds::EndpointOptions& status_options)
     : config_(config) {
   emg_pub_ = transport.CreatePublisher<msg::EmgSample>(emg_options);
   imu_pub_ = transport.CreatePublisher<msg::ImuSample>(imu_options);
+  status_pub_ = transport.CreatePublisher<msg::MyoStatus>(status_options);
   for (std::size_t b = 0; b < config.bled112.addresses.size(); ++b) {
     emg_stamps_.emplace_back(config.emg_stamps);
     imu_stamps_.emplace_back(config.imu_stamps);
@@ -113,6 +115,14 @@ void MyoNode::OnLink(int band, LinkState state) {
   e.band = band;
   e.link = state;
   e.reconnects = client_->reconnects(band);  // reader thread: the client's own
+  e.connect_failures = client_->connect_failures(band);
+  Push(e);
+}
+void MyoNode::OnRssi(int band, int dbm) {
+  Event e;
+  e.kind = Event::Kind::kRssi;
+  e.band = band;
+  e.rssi = dbm;
   Push(e);
 }
 void MyoNode::OnMalformed(int band) {
@@ -134,7 +144,11 @@ void MyoNode::Handle(const Event& e) {
       if (e.battery < 10) spdlog::warn("myo: armband {} battery at {} %", e.band, e.battery);
       return;
     case Event::Kind::kLink:
+      counters_[b].connect_failures = e.connect_failures;
       return HandleLink(e.band, e.link, e.reconnects);
+    case Event::Kind::kRssi:
+      counters_[b].rssi = e.rssi;
+      return;
     case Event::Kind::kMalformed:
       ++counters_[b].malformed;
       return;
@@ -256,7 +270,7 @@ void MyoNode::HandleLink(int band, LinkState state, uint64_t reconnects) {
   }
 }
 
-void MyoNode::LogStatus() {
+void MyoNode::ReportStatus(bool exiting) {
   for (std::size_t b = 0; b < emg_stamps_.size(); ++b) {
     auto& c = counters_[b];
     const auto& e = emg_stamps_[b].stats();
@@ -266,10 +280,35 @@ void MyoNode::LogStatus() {
     c.imu_rate_hz = i.rate_hz;
     c.emg_jitter_ms = e.jitter_ns * 1e-6;
     spdlog::info(
-        "myo: {} {} battery {} % emg {} ({:.2f} Hz, jitter {:.2f} ms) imu {} ({:.2f} Hz) gaps {} "
-        "missing {}+{} malformed {} reconnects {}",
-        kBandNames[b], LinkName(c.link), c.battery, c.emg, c.emg_rate_hz, c.emg_jitter_ms, c.imu,
-        c.imu_rate_hz, c.gaps, c.emg_missing, c.imu_missing, c.malformed, c.reconnects);
+        "myo: {} {} battery {} % rssi {} dBm emg {} ({:.2f} Hz, jitter {:.2f} ms) imu {} ({:.2f} "
+        "Hz) gaps {} missing {}+{} malformed {} reconnects {} connect failures {}",
+        kBandNames[b], LinkName(c.link), c.battery, c.rssi, c.emg, c.emg_rate_hz, c.emg_jitter_ms,
+        c.imu, c.imu_rate_hz, c.gaps, c.emg_missing, c.imu_missing, c.malformed, c.reconnects,
+        c.connect_failures);
+    msg::MyoStatus m;
+    m.stamp_ns = service::SystemNowNs();
+    m.source_stamp_ns = m.stamp_ns;
+    m.armband = static_cast<uint8_t>(b);
+    m.address.Set(config_.bled112.addresses[b]);
+    m.link = static_cast<uint8_t>(c.link == LinkState::kStreaming    ? msg::MyoLink::kStreaming
+                                  : c.link == LinkState::kConnecting ? msg::MyoLink::kConnecting
+                                                                     : msg::MyoLink::kDown);
+    m.battery = c.battery;
+    m.rssi = c.rssi;
+    m.seq = status_seq_[b]++;
+    m.exiting = exiting;
+    m.emg_rate_hz = c.emg_rate_hz;
+    m.imu_rate_hz = c.imu_rate_hz;
+    m.emg_jitter_ms = c.emg_jitter_ms;
+    m.emg_samples = c.emg;
+    m.imu_samples = c.imu;
+    m.emg_missing = c.emg_missing;
+    m.imu_missing = c.imu_missing;
+    m.gaps = c.gaps;
+    m.malformed = c.malformed;
+    m.reconnects = c.reconnects;
+    m.connect_failures = c.connect_failures;
+    if (!status_pub_->Publish(m)) spdlog::warn("myo: status of {} not published", kBandNames[b]);
   }
 }
 
@@ -308,7 +347,7 @@ int MyoNode::Run(service::ShutdownFlag shutdown) {
     DrainEvents();
     FlushHeld(-2);
     if (Clock::now() >= next_status) {
-      LogStatus();
+      ReportStatus(false);
       next_status += std::chrono::duration_cast<Clock::duration>(
           std::chrono::duration<double>(config_.status_period_s));
     }
@@ -317,7 +356,7 @@ int MyoNode::Run(service::ShutdownFlag shutdown) {
   reader.join();
   DrainEvents();
   FlushHeld(-1);
-  LogStatus();
+  ReportStatus(true);
   WriteCsv();
   if (events_dropped_ > 0)
     spdlog::warn("myo: {} events dropped (the worker fell behind by {} events)", events_dropped_,

@@ -43,6 +43,8 @@ struct ArmbandCounters {
   uint64_t gaps = 0;                          // EMG + IMU gaps
   uint64_t malformed = 0;                     // payloads that did not decode
   uint64_t reconnects = 0;
+  uint64_t connect_failures = 0;  // failed connection attempts
+  int rssi = 0;                   // dBm, 0 unknown
   double emg_rate_hz = 0, imu_rate_hz = 0;
   double emg_jitter_ms = 0;
 };
@@ -54,7 +56,8 @@ struct ArmbandCounters {
 class MyoNode : public MyoSink {
  public:
   MyoNode(const MyoNodeConfig& config, dds::Transport& transport,
-          const dds::EndpointOptions& emg_options, const dds::EndpointOptions& imu_options);
+          const dds::EndpointOptions& emg_options, const dds::EndpointOptions& imu_options,
+          const dds::EndpointOptions& status_options);
   // Runs until shutdown or the configured duration; returns the exit code (0).
   int Run(service::ShutdownFlag shutdown);
   const ArmbandCounters& counters(int band) const {
@@ -68,10 +71,11 @@ class MyoNode : public MyoSink {
   void OnBattery(int band, uint8_t percent) override;
   void OnLink(int band, LinkState state) override;
   void OnMalformed(int band) override;
+  void OnRssi(int band, int dbm) override;
 
  private:
   struct Event {
-    enum class Kind : uint8_t { kEmg, kImu, kBattery, kLink, kMalformed } kind = Kind::kEmg;
+    enum class Kind : uint8_t { kEmg, kImu, kBattery, kLink, kMalformed, kRssi } kind = Kind::kEmg;
     int band = 0;
     int characteristic = 0;
     int64_t arrival_ns = 0;
@@ -80,6 +84,8 @@ class MyoNode : public MyoSink {
     uint8_t battery = 0;
     LinkState link = LinkState::kDisconnected;
     uint64_t reconnects = 0;
+    uint64_t connect_failures = 0;
+    int rssi = 0;
   };
   void Push(const Event& e);
   void Handle(const Event& e);  // worker thread
@@ -94,7 +100,9 @@ class MyoNode : public MyoSink {
   uint64_t events_dropped_ = 0;
   static constexpr std::size_t kMaxEvents = 1 << 16;  // ~100 s of two armbands
   std::atomic<bool> stop_reader_{false};
-  void LogStatus();
+  // Updates the counters from the reconstructors, logs a line and publishes rt/tonus/myo/status
+  // per armband.
+  void ReportStatus(bool exiting);
   void WriteCsv() const;
   void PublishEmg(std::size_t band, const myo::StampedBatch* batches, int count);
   void PublishImu(std::size_t band, const myo::StampedBatch* batches, int count);
@@ -111,6 +119,8 @@ class MyoNode : public MyoSink {
   MyoNodeConfig config_;
   std::unique_ptr<dds::Publisher<msg::EmgSample>> emg_pub_;
   std::unique_ptr<dds::Publisher<msg::ImuSample>> imu_pub_;
+  std::unique_ptr<dds::Publisher<msg::MyoStatus>> status_pub_;
+  std::array<uint32_t, 2> status_seq_{{0, 0}};
   std::unique_ptr<Bled112Client> client_;
   std::vector<myo::StampReconstructor> emg_stamps_, imu_stamps_;
   std::array<ArmbandCounters, 2> counters_{};
