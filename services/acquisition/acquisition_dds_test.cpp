@@ -349,7 +349,8 @@ TEST_F(AcquisitionDds, TwoArmbandsThroughDropStallMalformedAndGarbage) {
   // The forearm was seen down (or reconnecting) in between.
   bool forearm_was_down = false;
   for (const auto& m : status)
-    if (m.armband == 1 && m.seq > 0 && m.link != static_cast<uint8_t>(msg::MyoLink::kStreaming))
+    if (m.armband == 1 && m.seq > 0 && !m.exiting &&
+        m.link != static_cast<uint8_t>(msg::MyoLink::kStreaming))
       forearm_was_down = true;
   // Reported, not asserted: with a status each second a 0.6 s drop may fall between two.
   std::printf("forearm seen down in a status: %s\n", forearm_was_down ? "yes" : "no");
