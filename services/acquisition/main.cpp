@@ -1,5 +1,6 @@
 // tonus-myo: live acquisition from one or two Myo armbands (docs/acquisition.md). Publishes
-// rt/tonus/myo/emg and rt/tonus/myo/imu exactly as tonus-replay does.
+// rt/tonus/myo/emg and rt/tonus/myo/imu exactly as tonus-replay does, and rt/tonus/myo/status
+// per armband.
 //
 //   tonus-myo (--backend bled112 --port PATH | --backend bluez [--bus-address ADDR])
 //             [--upper ADDR] [--forearm ADDR] [--csv DIR] [--duration S] [--domain N]

@@ -4,6 +4,7 @@
 // upper arm / 1 forearm, seq = per-armband sample index, which jumps over lost samples,
 // stamp_ns = source_stamp_ns = reconstructed sensor time, IMU in SI units), and optionally the
 // same samples as Myo Data Capture CSV sets (--csv DIR: DIR/upper_arm/, DIR/forearm/).
+// Per armband, rt/tonus/myo/status every status period and once on exit (ReportStatus).
 #include <array>
 #include <atomic>
 #include <condition_variable>
