@@ -259,7 +259,7 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
   }
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& s) override {
-    this->matched_writers_.store(s.current_count);
+    this->SetMatchedWriters(s.current_count);
     impl_->Post(s.current_count_change > 0 ? StatusKind::kMatched : StatusKind::kUnmatched,
                 this->topic(), s.total_count, s.current_count);
   }

@@ -4,6 +4,10 @@
 
 namespace tonus::dds {
 
+bool IsSensorTopic(std::string_view topic) {
+  return topic == msg::kTopicEmg || topic == msg::kTopicImu || topic == msg::kTopicRobotState;
+}
+
 const char* ToString(StatusKind kind) {
   switch (kind) {
     case StatusKind::kDeadlineMissed:

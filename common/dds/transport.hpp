@@ -139,6 +139,11 @@ struct TransportCounters {
   std::string ToString() const;  // "published N (failed F), received R (dropped D), ..."
 };
 
+// The sensor inputs (rt/tonus/myo/emg, rt/tonus/myo/imu, rt/tonus/robot/state): their writer
+// (replay, acquisition, the robot) is started last or lives outside the pipeline, and the replay
+// waits for its readers itself (--wait-subscribers); readiness does not wait for them.
+bool IsSensorTopic(std::string_view topic);
+
 // What a transport shares with its endpoints: the activity signal, the status-event queue and
 // the counters. Endpoints hold it by shared_ptr, so an endpoint that outlives its transport
 // still has valid ones (and the live transport's participant stays until its last endpoint).
@@ -155,6 +160,10 @@ class TransportState {
 
   std::atomic<uint64_t> published{0}, publish_failed{0}, received{0}, dropped{0},
       listener_errors{0}, unmatched{0}, sample_lost{0};
+  // Counted subscribers of pipeline topics (not the sensor inputs, see IsSensorTopic) that have
+  // not matched a writer yet: 0 means every such reader of this process is wired (the
+  // `--ready-file` of the services, which tonus-pipeline waits for under --lossless).
+  std::atomic<int32_t> readers_awaiting_writer{0};
 
  private:
   Activity activity_;
@@ -257,7 +266,9 @@ class Publisher {
 template <class Msg>
 class Subscriber {
  public:
-  virtual ~Subscriber() = default;
+  virtual ~Subscriber() {
+    if (awaiting_first_writer_.exchange(false)) state_->readers_awaiting_writer.fetch_sub(1);
+  }
 
   // Takes the oldest queued sample; false when none. Worker thread.
   bool Take(Msg* out) {
@@ -306,7 +317,18 @@ class Subscriber {
         profile_(std::move(profile)),
         state_(std::move(state)),
         queue_(capacity, overflow, &state_->activity()),
-        counted_(counted) {}
+        counted_(counted) {
+    if (counted_ && !IsSensorTopic(topic_)) {
+      awaiting_first_writer_ = true;
+      state_->readers_awaiting_writer.fetch_add(1);
+    }
+  }
+  // Implementations call it when the middleware reports the matched writers (any thread).
+  void SetMatchedWriters(int32_t current) noexcept {
+    matched_writers_.store(current);
+    if (current > 0 && awaiting_first_writer_.exchange(false))
+      state_->readers_awaiting_writer.fetch_sub(1);
+  }
   // Called by implementations on a middleware thread: copies, never blocks, never throws.
   // Returns false when the queue dropped a sample.
   bool Deliver(const Msg& m) noexcept {
@@ -339,6 +361,7 @@ class Subscriber {
   BoundedQueue<Msg> queue_;
   std::atomic<Recorder*> recorder_{nullptr};
   const bool counted_;  // EndpointOptions::counted
+  std::atomic<bool> awaiting_first_writer_{false};  // counted in readers_awaiting_writer
   RecordTap tap_;
 };
 

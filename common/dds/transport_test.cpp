@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -382,6 +383,43 @@ TEST(FastDdsTransport, LosslessParticipantOfEveryProfileCreatesAndDelivers) {
     FastDdsTransport t(c);
     ExpectLiveRoundTrip<msg::ArmStiffness>(t, rng, kProfileReplayLossless);
   }
+}
+
+// --ready-file's condition: a counted reader of a pipeline topic waits until it matched a
+// writer; sensor inputs and uncounted readers are not waited for; a destroyed reader no longer.
+TEST(FastDdsTransport, ReadersAwaitingAWriterAreCountedUntilTheyMatch) {
+  DdsConfig c;
+  c.domain_id = TestDomain(0);
+  c.profiles_xml = kProfiles;
+  c.participant_profile = kParticipantShm;
+  FastDdsTransport t(c);
+  std::atomic<int32_t>& awaiting = t.state().readers_awaiting_writer;
+  EndpointOptions o;
+  o.topic = "rt/tonus/arm/posture_ready_test";
+  auto posture = t.CreateSubscriber<msg::ArmPosture>(o);
+  EXPECT_EQ(awaiting.load(), 1);
+  EndpointOptions sensor;
+  sensor.topic = msg::kTopicImu;  // a sensor input: its writer waits for its readers itself
+  auto imu = t.CreateSubscriber<msg::ImuSample>(sensor);
+  EndpointOptions uncounted = o;
+  uncounted.topic = "rt/tonus/arm/posture_ready_test_uncounted";
+  uncounted.counted = false;
+  auto quiet = t.CreateSubscriber<msg::ArmPosture>(uncounted);
+  EXPECT_EQ(awaiting.load(), 1);
+  {
+    EndpointOptions other = o;
+    other.topic = "rt/tonus/arm/stiffness_ready_test";
+    auto never_matched = t.CreateSubscriber<msg::ArmStiffness>(other);
+    EXPECT_EQ(awaiting.load(), 2);
+  }
+  EXPECT_EQ(awaiting.load(), 1);  // destroyed before it matched: not waited for any more
+  auto pub = t.CreatePublisher<msg::ArmPosture>(o);
+  for (int i = 0; i < 300 && awaiting.load() > 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_EQ(awaiting.load(), 0);
+  pub.reset();  // unmatched again later: still wired once (the count never goes back up)
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(awaiting.load(), 0);
 }
 
 TEST(FastDdsTransport, SetupErrorsNameTheCulprit) {

@@ -5,10 +5,14 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <thread>
 
+#include "core/csv.hpp"
 #include "core/layout.hpp"
 #include "core/version.hpp"
 #include "dds/fastdds_transport.hpp"
@@ -71,6 +75,12 @@ std::unique_ptr<dds::Transport> ServiceContext::MakeTransport() const {
   if (!*status_)
     *status_ = std::make_unique<StatusReporter>(name_, *transport, *transports_, node_counts_);
   return transport;
+}
+
+bool EveryReaderWired(const ServiceContext& ctx) {
+  for (const auto& state : ctx.transports())
+    if (state->readers_awaiting_writer.load() > 0) return false;
+  return true;
 }
 
 bool ReportTransportCounters(const ServiceContext& ctx) {
@@ -145,6 +155,9 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
       ->capture_default_str();
   app.add_option("--log-file", flags.log_file, "also log to this file");
+  app.add_option("--ready-file", flags.ready_file,
+                 "write this file once the node runs and each of its readers of a pipeline "
+                 "topic has matched a writer (tonus-pipeline waits for it under --lossless)");
   app.add_flag("--lossless", flags.lossless,
                "reliable keep-all endpoints with backpressure (as-fast-as-possible replay)");
   if (add_flags) add_flags(app);
@@ -179,6 +192,29 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
     if (!status->PublishFinal(status->Snapshot(), code))
       spdlog::debug("status: the last status was not acknowledged by every reader within 1 s");
   };
+  // --ready-file: polled, not signalled (matching happens on Fast DDS threads); 20 ms is far
+  // below the discovery time it waits for.
+  std::atomic<bool> running{true};
+  std::thread ready_watcher;
+  if (!flags.ready_file.empty())
+    ready_watcher = std::thread([&context, &running, path = flags.ready_file] {
+      while (running.load() && !context.shutdown().requested()) {
+        if (context.node_counts().reported() && EveryReaderWired(context)) {
+          core::WriteFileAtomically(path, "ready\n");
+          spdlog::info("ready: every reader of a pipeline topic has a writer (wrote {})", path);
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    });
+  struct JoinWatcher {
+    std::atomic<bool>& running;
+    std::thread& thread;
+    ~JoinWatcher() {
+      running.store(false);
+      if (thread.joinable()) thread.join();
+    }
+  } join_watcher{running, ready_watcher};
   try {
     int code = run(context);
     if (StatusReporter* status = context.status()) status->Stop();

@@ -56,6 +56,9 @@ struct ServiceFlags {
   std::string log_file;               // --log-file (default: stderr only)
   bool lossless = false;              // --lossless: every endpoint on tonus_replay_lossless with
                           // backpressure, for as-fast-as-possible replay without loss (spec §3)
+  std::string ready_file;  // --ready-file: written (atomically) once the node runs and every
+                           // reader of a pipeline topic has matched a writer (not the sensor
+                           // inputs); only nodes that report node counts write it
 };
 
 class ServiceContext {
@@ -108,6 +111,8 @@ class ServiceContext {
 // "dds: published N (failed F), received ..." of every transport ctx made; under --lossless
 // a failed publish or a dropped sample is an error (the run lost data): returns false then.
 bool ReportTransportCounters(const ServiceContext& ctx);
+// True when no transport of `ctx` has a reader of a pipeline topic still without a writer.
+bool EveryReaderWired(const ServiceContext& ctx);
 
 // The QoS profiles file: $TONUS_DDS_PROFILES, else the shipped one (core/layout.hpp: the source
 // tree's deploy/qos/ for a build-tree binary, <prefix>/etc/tonus/ for an installed one).

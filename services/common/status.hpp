@@ -24,10 +24,12 @@ namespace tonus::service {
 class NodeCounts {
  public:
   void Set(uint64_t inputs, uint64_t outputs, uint64_t invalid, uint64_t failures) {
-    inputs_.store(static_cast<int64_t>(inputs), std::memory_order_relaxed);
     outputs_.store(static_cast<int64_t>(outputs), std::memory_order_relaxed);
     invalid_.store(static_cast<int64_t>(invalid), std::memory_order_relaxed);
     failures_.store(static_cast<int64_t>(failures), std::memory_order_relaxed);
+    // Last, release: the first report also says "the node is set up" (its endpoints and
+    // transports exist) to a thread that saw reported() (the --ready-file watcher).
+    inputs_.store(static_cast<int64_t>(inputs), std::memory_order_release);
   }
   void CopyTo(msg::ProcessStatus* s) const {
     s->inputs = inputs_.load(std::memory_order_relaxed);
@@ -35,7 +37,7 @@ class NodeCounts {
     s->invalid = invalid_.load(std::memory_order_relaxed);
     s->failures = failures_.load(std::memory_order_relaxed);
   }
-  bool reported() const { return inputs_.load(std::memory_order_relaxed) >= 0; }
+  bool reported() const { return inputs_.load(std::memory_order_acquire) >= 0; }
 
  private:
   std::atomic<int64_t> inputs_{-1}, outputs_{-1}, invalid_{-1}, failures_{-1};

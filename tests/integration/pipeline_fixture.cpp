@@ -45,6 +45,15 @@ std::vector<std::string> CommonArgs(const PipelineOptions& options) {
   return args;
 }
 
+namespace {
+// The services that write --ready-file (deploy/scripts/tonus-pipeline's wired_services).
+bool IsWired(const std::string& name) {
+  for (const char* w : {"posture", "coactivation", "stiffness", "damping", "retuner", "robotsim"})
+    if (name == w) return true;
+  return false;
+}
+}  // namespace
+
 std::vector<std::string> PipelineRun::ServiceArgs(const std::string& name) const {
   const std::string deploy = std::string(TONUS_SOURCE_DIR) + "/deploy/config/";
   std::vector<std::string> argv = {launch::Bin("tonus-" + name)};
@@ -56,6 +65,7 @@ std::vector<std::string> PipelineRun::ServiceArgs(const std::string& name) const
   if (name == "calibration")
     argv.insert(argv.end(), {"--calibration", deploy + "calibration.yaml"});
   if (name == "damping") argv.insert(argv.end(), {"--table", deploy + "damping_table.yaml"});
+  if (IsWired(name)) argv.insert(argv.end(), {"--ready-file", dir_ + "/" + name + ".ready"});
   return argv;
 }
 
@@ -110,6 +120,11 @@ PipelineRun::PipelineRun(const std::string& name, const PipelineOptions& options
   // Events, not a guess: every subscriber has matched a writer on each of its topics (the
   // replay then waits for the services' readers itself, --wait-subscribers).
   WaitForFile(dir_ + "/monitor_ready", "tonus-monitor");
+  // Lossless: every reader between the services has matched its writer before any data flows
+  // (a volatile reader misses what was published before it matched), as tonus-pipeline does.
+  if (options_.lossless)
+    for (const auto& s : options_.services)
+      if (IsWired(s)) WaitForFile(dir_ + "/" + s + ".ready", "tonus-" + s);
   if (cyclone_) WaitForFile(dir_ + "/cyclone_ready", "cyclone_tap");
 }
 
