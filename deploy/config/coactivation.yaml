@@ -27,8 +27,9 @@ emg:
 mvc:
   mode: window   # window: from the session's MVC phase below | fixed: emg.mvc_biceps/triceps
   start_s: 3.0   # s after the first EMG sample: MVC phase start (synthesiser: 3 s hold first)
-  end_s: 5.0     # s after the first EMG sample: MVC phase end (2 s); nothing is published
-                 # before it, then every sample from the first (buffered) on
+  end_s: 5.0     # s after the first EMG sample: MVC phase end (2 s); live, every sample
+                 # until then is published invalid as it comes; --lossless: nothing before
+                 # it, then every sample from the first (buffered) on
   lead_s: 1.0    # s before start_s run through the filters to settle them, then skipped
   edge_s: 0.25   # s at the start of the MVC phase also skipped (the envelope's rise)
                  # The MVC is the mean envelope over the window (emg::ComputeMvc, docs/emg.md):

@@ -90,9 +90,11 @@ CoactivationNode::CoactivationNode(const CoactivationNodeConfig& config, dds::Tr
     buffer_.reserve(static_cast<std::size_t>(std::ceil((config_.mvc_end_s + 1.0) * rate * 1.25)));
     spdlog::info(
         "coactivation: MVC from the window [{}, {}] s after the first EMG sample "
-        "(biceps ch {}, triceps ch {}); nothing is published before it ends",
+        "(biceps ch {}, triceps ch {}); before it ends {}",
         config_.mvc_start_s, config_.mvc_end_s, config_.processor.biceps_channel,
-        config_.processor.triceps_channel);
+        config_.processor.triceps_channel,
+        config_.publish_during_mvc ? "every sample is published invalid (uncalibrated)"
+                                   : "nothing is published (held, then processed)");
   }
 }
 
@@ -119,9 +121,9 @@ void CoactivationNode::PublishInvalid(const msg::EmgSample& sample) {
   Publish(m);
 }
 
-void CoactivationNode::Process(const msg::EmgSample& sample) {
+void CoactivationNode::Process(const msg::EmgSample& sample, bool publish) {
   if (!processor_) {
-    PublishInvalid(sample);
+    if (publish) PublishInvalid(sample);
     return;
   }
   const emg::CoactivationResult r = processor_->Step(sample.emg, sample.stamp_ns);
@@ -151,7 +153,7 @@ void CoactivationNode::Process(const msg::EmgSample& sample) {
                    counters_.not_increasing);
     }
   }
-  Publish(ToMessage(r, sample));
+  if (publish) Publish(ToMessage(r, sample));
 }
 
 void CoactivationNode::Finalize() {
@@ -225,8 +227,10 @@ void CoactivationNode::Finalize() {
         "published invalid",
         config_.mvc_start_s, config_.mvc_end_s, window.size(), what);
   }
-  // From the start: the buffered samples (the one that completed the window included).
-  for (const msg::EmgSample& s : buffer_) Process(s);
+  // From the start: the buffered samples (the one that completed the window included). Live:
+  // they were published (invalid) as they came; here they only bring the filters and windows
+  // to where a continuous run would be.
+  for (const msg::EmgSample& s : buffer_) Process(s, !config_.publish_during_mvc);
   buffer_.clear();
   buffer_.shrink_to_fit();
 }
@@ -247,6 +251,7 @@ void CoactivationNode::OnSample(const msg::EmgSample& sample) {
     first_stamp_ns_ = sample.stamp_ns;
   }
   buffer_.push_back(sample);
+  if (config_.publish_during_mvc) PublishInvalid(sample);
   if (sample.stamp_ns - first_stamp_ns_ >= Ns(config_.mvc_end_s)) Finalize();
 }
 
@@ -262,7 +267,8 @@ int CoactivationNode::Run(service::ShutdownFlag shutdown) {
     ProcessPending();
     service::LogStatusEvents(transport_, "coactivation");
   }
-  if (!processor_ && !mvc_failed_ && config_.mvc_mode == MvcMode::kWindow)
+  if (!processor_ && !mvc_failed_ && config_.mvc_mode == MvcMode::kWindow &&
+      !config_.publish_during_mvc)
     spdlog::warn(
         "coactivation: stopped before the MVC window ended ({} samples buffered, "
         "nothing published)",

@@ -8,8 +8,17 @@
 //            the session (the synthesiser's: 3..5 s). Every sample is buffered until the first one
 //            at or after mvc.end_s; then emg::ComputeMvc runs on [start_s - lead_s, end_s) (the
 //            lead warms the filters up and is skipped by ComputeMvc), and the processor runs over
-//            the whole buffer from the first sample, so no sample is lost. Before that nothing is
-//            published (publishing invalid messages first would give two messages per stamp).
+//            the whole buffer from the first sample, so no sample is lost.
+//            What is published before the MVC is known (publish_during_mvc):
+//            - true (live QoS; main sets it unless --lossless): every sample as it arrives, valid =
+//            false
+//              (uncalibrated); at the window's end the buffer only warms the processor up, so
+//              each stamp still gets exactly one message and the output rate stays the input's.
+//              Releasing the held window at once (~1000 messages within ms) overflowed the live
+//              estimate profile's keep-last-10 histories downstream (demo: 3974 of 4701).
+//            - false (--lossless, backpressure end to end; the struct's default): nothing until the
+//            window ends, then
+//              the whole buffer processed, so the first seconds carry valid values too.
 //            If ComputeMvc fails (a dead pod) every sample is published with valid = false.
 // Invalid samples (settling, window not full, gaps, non-finite input) are published with
 // valid = false, p = coc = 0 and level 0 (the library's NaN / kUnknown are not put on the wire);
@@ -51,10 +60,11 @@ struct CoactivationNodeConfig {
   // their settling), removed in quadrature (emg::NormaliseEnvelope) so a relaxed arm reads p = 0,
   // the calibration's p0. rest_from_window = false: emg.rest_biceps/triceps from the config.
   bool rest_from_window = true;
-  double rest_start_s = 1.0;    // s after the first EMG sample
-  double rest_end_s = 3.0;      // s after the first EMG sample, <= mvc.start_s
-  double rest_quantile = 0.95;  // envelope quantile taken as the floor (emg::ComputeRestLevel)
-  int armband = 0;              // EmgSample::armband processed (0 upper arm); others ignored
+  double rest_start_s = 1.0;        // s after the first EMG sample
+  double rest_end_s = 3.0;          // s after the first EMG sample, <= mvc.start_s
+  double rest_quantile = 0.95;      // envelope quantile taken as the floor (emg::ComputeRestLevel)
+  int armband = 0;                  // EmgSample::armband processed (0 upper arm); others ignored
+  bool publish_during_mvc = false;  // window mode: see above; main: !--lossless
   bool IsValid(std::string* why) const;  // names the field (YAML path) and value
 
   static emg::CoactivationConfig DefaultProcessor() {
@@ -97,7 +107,8 @@ class CoactivationNode {
 
  private:
   void Finalize();  // MVC window complete: compute MVC, process the buffer
-  void Process(const msg::EmgSample& sample);
+  // publish = false: the processor steps (filters, windows) but nothing goes out.
+  void Process(const msg::EmgSample& sample, bool publish = true);
   void PublishInvalid(const msg::EmgSample& sample);
   void Publish(const msg::Coactivation& m);
 

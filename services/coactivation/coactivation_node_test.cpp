@@ -164,6 +164,48 @@ TEST(CoactivationNode, MvcWindowThenEverySampleFromTheStart) {
   ExpectIdentical(h.got, upper, used);  // from sample 0: nothing lost
 }
 
+TEST(CoactivationNode, LiveMvcWindowPublishesEverySampleAsItArrives) {
+  // Live QoS (publish_during_mvc): one message per sample at once, invalid until the window
+  // ends, then exactly what the held mode publishes for the same stamps (the buffer warmed the
+  // processor up). The held mode released 1000 messages in one call here.
+  emg::MyoRecording rec = emg::ReadMyoReadings(kFist);
+  rec.samples.erase(rec.samples.begin(), rec.samples.begin() + 368);
+  const auto upper = Samples(rec, 2000, 0);  // 10 s
+  CoactivationNodeConfig held_config;
+  Harness held(held_config);
+  held.Feed(upper, {}, 10);
+  CoactivationNodeConfig live_config;
+  live_config.publish_during_mvc = true;
+  Harness live(live_config);
+  std::size_t most_per_call = 0;
+  for (const auto& s : upper) {
+    live.emg->Publish(s);
+    most_per_call = std::max(most_per_call, live.node->ProcessPending());
+    live.out->Drain([&](const msg::Coactivation& m) { live.got.push_back(m); });
+  }
+  EXPECT_EQ(most_per_call, 1u);
+  ASSERT_TRUE(live.node->mvc_known());
+  EXPECT_EQ(live.node->mvc_biceps(), held.node->mvc_biceps());
+  ASSERT_EQ(live.got.size(), upper.size());
+  ASSERT_EQ(held.got.size(), upper.size());
+  std::size_t valid = 0;
+  for (std::size_t i = 0; i < upper.size(); ++i) {
+    const msg::Coactivation &a = live.got[i], &b = held.got[i];
+    ASSERT_EQ(a.stamp_ns, upper[i].stamp_ns) << i;
+    if (i <= 1000) {  // up to the sample at 5 s, which completed the window
+      ASSERT_FALSE(a.valid) << i;
+      continue;
+    }
+    ASSERT_EQ(a.valid, b.valid) << i;
+    ASSERT_EQ(a.p, b.p) << i;
+    ASSERT_EQ(a.coc, b.coc) << i;
+    ASSERT_EQ(a.level, b.level) << i;
+    ASSERT_EQ(a.envelope_biceps, b.envelope_biceps) << i;
+    valid += a.valid ? 1 : 0;
+  }
+  EXPECT_EQ(valid, 999u);  // the filters were warm: valid from the first published sample on
+}
+
 TEST(CoactivationNode, DeadChannelInTheMvcWindowPublishesInvalid) {
   const emg::MyoRecording rec = emg::ReadMyoReadings(kFist);
   auto upper = Samples(rec, 1500, 0);
