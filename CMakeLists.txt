@@ -30,6 +30,16 @@ find_package(GTest REQUIRED)
 find_package(benchmark QUIET)
 find_package(orocos_kdl QUIET)
 
+# -DTONUS_SANITIZE=ON: the whole tree (libraries, services, tests) under AddressSanitizer +
+# UndefinedBehaviorSanitizer, in its own build directory (docs/fuzzing.md). CI instead runs the
+# pure libraries' tests sanitized inside the normal build (tests/sanitize).
+option(TONUS_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
+if(TONUS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(tools/cmake/TonusHelpers.cmake)
 enable_testing()
 

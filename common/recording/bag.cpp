@@ -32,15 +32,27 @@ void EmitDuration(YAML::Emitter& out, const char* key, int64_t ns) {
   out << YAML::EndMap;
 }
 
+// last - first, ns, saturated at the int64 maximum: stamps are whatever the storage holds, and
+// two far apart would overflow (issue 8: found reading the code the bag fuzz target drives).
+int64_t Span(int64_t first, int64_t last) {
+  int64_t d = 0;
+  return __builtin_sub_overflow(last, first, &d) ? std::numeric_limits<int64_t>::max() : d;
+}
+
 int64_t ParseDuration(const YAML::Node& node, const char* key) {
   const YAML::Node d = node[key];
   if (!d || !d["sec"] || !d["nsec"])
     throw std::runtime_error(std::string("offered_qos_profiles: missing '") + key + "'");
-  const uint64_t sec = d["sec"].as<uint64_t>();
-  const uint64_t nsec = d["nsec"].as<uint64_t>();
+  uint64_t sec = d["sec"].as<uint64_t>();
+  uint64_t nsec = d["nsec"].as<uint64_t>();
   // Fast DDS' and Cyclone's pre-Galactic "infinite" spellings map to infinite, as rosbag2 does.
   if (sec >= 9223372036ull || (sec == 0x7FFFFFFFull && nsec >= 0x7FFFFFFFull))
     return kQosDurationInfinite;
+  // nsec of a second or more (not normalised): carried into sec, and whatever does not fit in
+  // int64 ns is infinite (sec * 1e9 + nsec overflowed before; issue 8, as above).
+  sec += nsec / kNsPerSec;
+  nsec %= kNsPerSec;
+  if (sec >= 9223372036ull) return kQosDurationInfinite;  // sec < this: the sum fits
   return static_cast<int64_t>(sec) * kNsPerSec + static_cast<int64_t>(nsec);
 }
 
@@ -123,9 +135,8 @@ std::string RosTypeName(const std::string& dds_type) {
   const auto pos = dds_type.find(kDdsTypeInfix);
   if (pos == std::string::npos || dds_type.empty() || dds_type.back() != '_') return dds_type;
   const std::string package = dds_type.substr(0, pos);
-  const std::string name =
-      dds_type.substr(pos + sizeof(kDdsTypeInfix) - 1,
-                      dds_type.size() - 1 - (pos + sizeof(kDdsTypeInfix) - 1));
+  const std::string name = dds_type.substr(pos + sizeof(kDdsTypeInfix) - 1,
+                                           dds_type.size() - 1 - (pos + sizeof(kDdsTypeInfix) - 1));
   return package + "/msg/" + name;
 }
 
@@ -199,13 +210,13 @@ std::vector<QosProfile> ParseOfferedQos(const std::string& yaml) {
   if (!root.IsSequence()) throw std::runtime_error("offered_qos_profiles: not a YAML sequence");
   for (const auto& node : root) {
     QosProfile p;
-    p.history = static_cast<QosHistory>(ParsePolicy(
-        node, "history",
-        {{"system_default", 0}, {"keep_last", 1}, {"keep_all", 2}, {"unknown", 3}}));
+    p.history = static_cast<QosHistory>(
+        ParsePolicy(node, "history",
+                    {{"system_default", 0}, {"keep_last", 1}, {"keep_all", 2}, {"unknown", 3}}));
     p.depth = node["depth"] ? node["depth"].as<int>() : 0;
-    p.reliability = static_cast<QosReliability>(ParsePolicy(
-        node, "reliability",
-        {{"system_default", 0}, {"reliable", 1}, {"best_effort", 2}, {"unknown", 3}}));
+    p.reliability = static_cast<QosReliability>(
+        ParsePolicy(node, "reliability",
+                    {{"system_default", 0}, {"reliable", 1}, {"best_effort", 2}, {"unknown", 3}}));
     p.durability = static_cast<QosDurability>(ParsePolicy(
         node, "durability",
         {{"system_default", 0}, {"transient_local", 1}, {"volatile", 2}, {"unknown", 3}}));
@@ -301,7 +312,8 @@ BagMetadata ReadBagMetadata(const std::string& path) {
       ti.message_count = Require(t, "message_count", path).as<uint64_t>();
       m.topics_with_message_count.push_back(ti);
     }
-    if (info["compression_format"]) m.compression_format = info["compression_format"].as<std::string>();
+    if (info["compression_format"])
+      m.compression_format = info["compression_format"].as<std::string>();
     if (info["compression_mode"]) m.compression_mode = info["compression_mode"].as<std::string>();
     for (const auto& p : Require(info, "relative_file_paths", path))
       m.relative_file_paths.push_back(p.as<std::string>());
@@ -362,10 +374,12 @@ BagWriter::BagWriter(const std::string& directory, const BagWriterOptions& optio
     Exec("PRAGMA journal_mode=MEMORY;");
     Exec("PRAGMA synchronous=OFF;");
   }
-  Exec("CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
-       "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);");
-  Exec("CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, "
-       "timestamp INTEGER NOT NULL, data BLOB NOT NULL);");
+  Exec(
+      "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
+      "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);");
+  Exec(
+      "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, "
+      "timestamp INTEGER NOT NULL, data BLOB NOT NULL);");
   Exec("CREATE INDEX timestamp_idx ON messages (timestamp ASC);");
   if (sqlite3_prepare_v2(db_, "INSERT INTO messages (timestamp, topic_id, data) VALUES (?, ?, ?);",
                          -1, &insert_, nullptr) != SQLITE_OK)
@@ -408,9 +422,10 @@ int64_t BagWriter::AddTopic(const BagTopic& topic) {
     return it->second;
   }
   if (topic.name.empty() || topic.type.empty() || topic.serialization_format.empty())
-    throw std::invalid_argument(directory_ + ": topic name, type and serialization format must "
-                                "not be empty (name '" + topic.name + "', type '" + topic.type +
-                                "')");
+    throw std::invalid_argument(directory_ +
+                                ": topic name, type and serialization format must "
+                                "not be empty (name '" +
+                                topic.name + "', type '" + topic.type + "')");
   Statement s;
   if (sqlite3_prepare_v2(db_,
                          "INSERT INTO topics (id, name, type, serialization_format, "
@@ -454,7 +469,8 @@ void BagWriter::Write(int64_t topic_id, int64_t stamp_ns, const uint8_t* data, s
   if (++pending_ >= options_.messages_per_transaction) Commit();
 }
 
-void BagWriter::Write(const std::string& topic, int64_t stamp_ns, const std::vector<uint8_t>& data) {
+void BagWriter::Write(const std::string& topic, int64_t stamp_ns,
+                      const std::vector<uint8_t>& data) {
   const auto it = topic_ids_.find(topic);
   if (it == topic_ids_.end())
     throw std::invalid_argument(directory_ + ": topic '" + topic + "' was not added");
@@ -467,7 +483,7 @@ BagMetadata BagWriter::Metadata() const {
   m.message_count = message_count_;
   if (message_count_ > 0) {
     m.starting_time_ns = first_ns_;
-    m.duration_ns = last_ns_ - first_ns_;
+    m.duration_ns = Span(first_ns_, last_ns_);
   }
   m.topics_with_message_count = topics_;
   m.files = {BagFileInfo{file_name_, m.starting_time_ns, m.duration_ns, message_count_}};
@@ -544,8 +560,10 @@ BagReader::BagReader(const std::string& directory) : directory_(directory) {
     file->path = p.string();
     if (sqlite3_open_v2(file->path.c_str(), &file->db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK)
       throw SqlError(file->db, file->path, "cannot open storage");
-    for (const auto& [id, topic] : ReadTopicsTable(file->db, file->path)) {
-      file->topic_names[id] = topic.name;
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in the lambda.
+    for (const auto& id_topic : ReadTopicsTable(file->db, file->path)) {
+      const BagTopic& topic = id_topic.second;
+      file->topic_names[id_topic.first] = topic.name;
       const bool known = std::any_of(topics_.begin(), topics_.end(), [&](const BagTopicInfo& t) {
         return t.topic.name == topic.name;
       });
@@ -566,7 +584,8 @@ BagReader::BagReader(const std::string& directory) : directory_(directory) {
       throw SqlError(file->db, file->path, "counting messages");
     BagFileInfo info;
     info.path = fs::path(file->path).filename().string();
-    int64_t ffirst = std::numeric_limits<int64_t>::max(), flast = std::numeric_limits<int64_t>::min();
+    int64_t ffirst = std::numeric_limits<int64_t>::max(),
+            flast = std::numeric_limits<int64_t>::min();
     while (sqlite3_step(s.stmt) == SQLITE_ROW) {
       const auto name = file->topic_names[sqlite3_column_int64(s.stmt, 0)];
       const auto count = static_cast<uint64_t>(sqlite3_column_int64(s.stmt, 1));
@@ -578,7 +597,7 @@ BagReader::BagReader(const std::string& directory) : directory_(directory) {
     }
     if (info.message_count > 0) {
       info.starting_time_ns = ffirst;
-      info.duration_ns = flast - ffirst;
+      info.duration_ns = Span(ffirst, flast);
       first = std::min(first, ffirst);
       last = std::max(last, flast);
     }
@@ -589,7 +608,7 @@ BagReader::BagReader(const std::string& directory) : directory_(directory) {
     rebuilt.topics_with_message_count = topics_;
     if (rebuilt.message_count > 0) {
       rebuilt.starting_time_ns = first;
-      rebuilt.duration_ns = last - first;
+      rebuilt.duration_ns = Span(first, last);
     }
     metadata_ = rebuilt;
   }

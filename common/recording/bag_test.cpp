@@ -100,7 +100,8 @@ TEST(Bag, RoundTripBytesStampsOrderAndMetadata) {
   EXPECT_EQ(info["relative_file_paths"][0].as<std::string>(), "session_bag_0.db3");
   EXPECT_EQ(info["compression_format"].as<std::string>(), "");
   EXPECT_EQ(info["compression_mode"].as<std::string>(), "");
-  EXPECT_EQ(info["starting_time"]["nanoseconds_since_epoch"].as<int64_t>(), expected.front().stamp_ns);
+  EXPECT_EQ(info["starting_time"]["nanoseconds_since_epoch"].as<int64_t>(),
+            expected.front().stamp_ns);
   EXPECT_EQ(info["duration"]["nanoseconds"].as<int64_t>(),
             expected.back().stamp_ns - expected.front().stamp_ns);
   EXPECT_EQ(info["files"][0]["message_count"].as<uint64_t>(), written.size());
@@ -125,13 +126,14 @@ TEST(Bag, RoundTripBytesStampsOrderAndMetadata) {
   EXPECT_EQ(meta.message_count, written.size());
   ASSERT_EQ(reader.topics().size(), 2u);
   EXPECT_EQ(reader.topics()[0].message_count, 500u);
-  EXPECT_EQ(reader.topics()[1].topic.offered_qos_profiles, SerializeOfferedQos({QosProfile::Latched()}));
+  EXPECT_EQ(reader.topics()[1].topic.offered_qos_profiles,
+            SerializeOfferedQos({QosProfile::Latched()}));
 
   // The SQLite schema, by query: rosbag2's column names in rosbag2's order.
   const std::string db = dir + "/session_bag_0.db3";
-  EXPECT_EQ(Columns(db, "topics"), (std::vector<std::string>{"id", "name", "type",
-                                                             "serialization_format",
-                                                             "offered_qos_profiles"}));
+  EXPECT_EQ(Columns(db, "topics"),
+            (std::vector<std::string>{"id", "name", "type", "serialization_format",
+                                      "offered_qos_profiles"}));
   EXPECT_EQ(Columns(db, "messages"),
             (std::vector<std::string>{"id", "topic_id", "timestamp", "data"}));
 }
@@ -223,6 +225,47 @@ TEST(Bag, NamesAndQos) {
   ASSERT_EQ(v9.size(), 1u);
   EXPECT_EQ(v9[0], QosProfile::Latched());
   EXPECT_THROW(ParseOfferedQos("- history: 1\n"), std::runtime_error);
+}
+
+// Issue 8: sec * 1e9 + nsec overflowed int64 for an unnormalised nsec.
+TEST(Bag, OfferedQosDurationsDoNotOverflow) {
+  const std::string head = "- history: 1\n  depth: 1\n  reliability: 1\n  durability: 2\n";
+  const std::string tail =
+      "  lifespan: {sec: 0, nsec: 0}\n  liveliness: 1\n"
+      "  liveliness_lease_duration: {sec: 0, nsec: 0}\n  avoid_ros_namespace_conventions: false\n";
+  const auto big =
+      ParseOfferedQos(head + "  deadline: {sec: 9223372035, nsec: 2000000000}\n" + tail);
+  ASSERT_EQ(big.size(), 1u);
+  EXPECT_EQ(big[0].deadline_ns, kQosDurationInfinite);
+  const auto carried = ParseOfferedQos(head + "  deadline: {sec: 1, nsec: 2500000000}\n" + tail);
+  ASSERT_EQ(carried.size(), 1u);
+  EXPECT_EQ(carried[0].deadline_ns, 3'500'000'000);
+}
+
+// Issue 8: the durations of a storage whose stamps lie further apart than int64 ns
+// overflowed (metadata rebuilt by the reader, and the writer's own).
+TEST(Bag, StampsFarApartGiveASaturatedDuration) {
+  TempDir tmp("bag_span");
+  const std::string dir = tmp / "b";
+  constexpr int64_t kMin = std::numeric_limits<int64_t>::min(),
+                    kMax = std::numeric_limits<int64_t>::max();
+  {
+    BagWriter writer(dir);
+    const int64_t id = writer.AddTopic({"/x", "tonus/msg/EmgSample", "cdr", ""});
+    const uint8_t byte = 1;
+    writer.Write(id, kMin, &byte, 1);
+    writer.Write(id, kMax, &byte, 1);
+    EXPECT_EQ(writer.Metadata().duration_ns, kMax);
+    writer.Close();
+  }
+  std::filesystem::remove(dir + "/metadata.yaml");
+  BagReader reader(dir);
+  EXPECT_EQ(reader.metadata().duration_ns, kMax);
+  EXPECT_EQ(reader.metadata().starting_time_ns, kMin);
+  BagMessage m;
+  std::size_t n = 0;
+  while (reader.Next(&m)) ++n;
+  EXPECT_EQ(n, 2u);
 }
 
 }  // namespace
