@@ -254,7 +254,8 @@ TEST(Bag, StampsFarApartGiveASaturatedDuration) {
     const int64_t id = writer.AddTopic({"/x", "tonus/msg/EmgSample", "cdr", ""});
     const uint8_t byte = 1;
     writer.Write(id, kMin, &byte, 1);
-    writer.Write(id, kMax, &byte, 1);
+    // kMax - 1: the default read filter's end (kMax) is exclusive.
+    writer.Write(id, kMax - 1, &byte, 1);
     EXPECT_EQ(writer.Metadata().duration_ns, kMax);
     writer.Close();
   }

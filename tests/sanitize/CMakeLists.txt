@@ -1,8 +1,12 @@
 # The pure libraries' unit tests again under AddressSanitizer + UndefinedBehaviorSanitizer, inside
 # the normal build: their sources and tests compiled once more with -fsanitize=address,undefined
-# into one executable, one ctest entry (`unit_sanitized`; docs/fuzzing.md). Chosen: every library
-# that reads outside data or runs the per-sample algorithms without DDS (core, config, recording,
-# emg, myo, messages, calibration file, damping table, identification, stiffness, arm). The whole
+# into one executable, one ctest entry (`unit_sanitized`; docs/fuzzing.md). Chosen: the readers
+# of outside data and the per-sample EMG/Myo code with their unit tests (core, config, recording,
+# emg, myo, messages, calibration file; stiffness and arm only as the calibration's dependencies).
+# emg/coactivation_test.cpp is out: it replaces the global operator new/delete (allocation
+# counting), which in one executable with ASan's allocator mismatches every other test's. Next
+# candidates: damping, identification, stiffness and arm tests (left out for build time
+# on the shared CI machine, issue 8 session 8). The whole
 # tree under the sanitizers: -DTONUS_SANITIZE=ON (top-level CMakeLists.txt), not run in CI.
 include(CheckCXXSourceCompiles)
 set(CMAKE_REQUIRED_FLAGS "-fsanitize=address,undefined")
@@ -21,9 +25,7 @@ set(_libs
   recording/synthesis.cpp
   emg/biquad.cpp emg/envelope.cpp emg/coactivation.cpp emg/calibration.cpp emg/myo_readings.cpp
   myo/gatt.cpp myo/bgapi.cpp myo/stamps.cpp messages/messages.cpp
-  calibration/calibration_file.cpp damping/table.cpp damping/builder.cpp
-  identification/perturbation.cpp identification/frf.cpp identification/identify.cpp
-  identification/synthetic.cpp identification/imp_yaml.cpp
+  calibration/calibration_file.cpp
   stiffness/size_index.cpp stiffness/proposed_model.cpp stiffness/previous_method.cpp
   stiffness/estimator.cpp
   arm/arm_parameters.cpp arm/kinematics.cpp arm/gravity.cpp arm/triangle.cpp arm/planar_ik.cpp
@@ -31,14 +33,9 @@ set(_libs
 set(_tests
   core/csv_test.cpp core/text_file_test.cpp core/layout_test.cpp config/yaml_config_test.cpp
   recording/myo_csv_test.cpp recording/bag_test.cpp
-  emg/biquad_test.cpp emg/coactivation_test.cpp emg/myo_readings_test.cpp
+  emg/biquad_test.cpp emg/myo_readings_test.cpp
   myo/gatt_test.cpp myo/bgapi_test.cpp myo/stamps_test.cpp messages/messages_test.cpp
-  calibration/calibration_file_test.cpp damping/damping_test.cpp
-  identification/identification_test.cpp
-  stiffness/size_index_test.cpp stiffness/proposed_model_test.cpp
-  stiffness/previous_method_test.cpp
-  arm/kinematics_test.cpp arm/gravity_test.cpp arm/triangle_test.cpp arm/planar_ik_test.cpp
-  arm/armband_model_test.cpp)
+  calibration/calibration_file_test.cpp)
 list(TRANSFORM _libs PREPEND ${_c}/)
 list(TRANSFORM _tests PREPEND ${_c}/)
 add_executable(unit_sanitized ${_libs} ${_tests})
