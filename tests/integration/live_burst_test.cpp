@@ -92,17 +92,23 @@ TEST(LiveBurst, CoactivationLosesNothingAfterTheMvcWindow) {
       },
       std::chrono::seconds(10));
   ASSERT_TRUE(have_last);
-  EXPECT_EQ(last.received, kSamples);  // EMG: best effort, but nothing to lose on one host
+  // EMG is best effort (tonus_sensor_emg): on a heavily loaded host the service may miss some
+  // (seen once at load 20 on 2 cores); the claim under test is the reliable output.
+  EXPECT_GE(last.received, kSamples * 9 / 10);
   EXPECT_EQ(last.published, last.received);
   EXPECT_EQ(last.publish_failed, 0u);
   ASSERT_EQ(got.size(), last.published);  // the point: nothing lost between the processes
   std::size_t valid = 0;
+  const int64_t window_end_ns = start_ns + 1000 * kPeriodNs;  // mvc.end_s = 5 s
   for (std::size_t i = 0; i < got.size(); ++i) {
-    ASSERT_EQ(got[i].stamp_ns, start_ns + static_cast<int64_t>(i) * kPeriodNs) << i;
-    if (i <= 1000) ASSERT_FALSE(got[i].valid) << i;  // the MVC window: uncalibrated
+    ASSERT_EQ((got[i].stamp_ns - start_ns) % kPeriodNs, 0) << i;
+    if (i > 0) ASSERT_GT(got[i].stamp_ns, got[i - 1].stamp_ns) << i;  // each stamp once, in order
+    if (got[i].stamp_ns <= window_end_ns) ASSERT_FALSE(got[i].valid) << i;  // uncalibrated
     valid += got[i].valid ? 1 : 0;
   }
-  EXPECT_EQ(valid, kSamples - 1001);  // warm filters: valid from the first sample after it
+  // Warm filters: valid from the first sample after the window (when nothing was missed).
+  if (last.received == kSamples) EXPECT_EQ(valid, kSamples - 1001);
+  EXPECT_GT(valid, 0u);
   if (!::testing::Test::HasFailure()) launch::RemoveTree(dir);
 }
 
