@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
           throw std::invalid_argument(
               "coactivation: mvc.mode calibration needs --calibration FILE with an emg: block");
         }
+        // Live QoS cannot take the held MVC window released at once; under --lossless the
+        // backpressure can, and the first seconds then carry valid values (coactivation_node.hpp).
+        config.publish_during_mvc = !ctx.flags().lossless;
         auto transport = ctx.MakeTransport();
         tonus::coactivation_service::CoactivationNode node(
             config, *transport, ctx.Endpoint<tonus::msg::EmgSample>(1024));
