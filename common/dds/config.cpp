@@ -1,6 +1,7 @@
 #include "dds/config.hpp"
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -77,7 +78,28 @@ bool DdsConfig::IsValid(std::string* why) const {
     return fail(
         "dds.shm_healthy_check_timeout_ms = " + std::to_string(shm_healthy_check_timeout_ms) +
         " must be in [0, 3600000] ms (0 = Fast DDS's default)");
+  if (!security_dir.empty()) {
+    if (security_role.empty())
+      return fail("dds.security_dir = '" + security_dir +
+                  "' is set but dds.security_role is empty");
+    for (const char c : security_role)
+      if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '-' || c == '_'))
+        return fail("dds.security_role = '" + security_role +
+                    "' must be a role name (a-z, 0-9, '-', '_'), e.g. posture or observer");
+  }
   return true;
+}
+
+std::string MissingSecurityFile(const std::string& dir, const std::string& role) {
+  for (const char* file : kSecurityFiles) {
+    const std::string path = dir + "/" + role + "/" + file;
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+      std::fclose(f);
+    } else {
+      return path;
+    }
+  }
+  return "";
 }
 
 void MakeLossless(DdsConfig* config) {
@@ -99,6 +121,10 @@ void ApplyEnvironment(DdsConfig* config) {
     config->profiles_xml = v;
   if (const char* v = std::getenv("TONUS_DDS_TRANSPORT"); v != nullptr && *v != '\0')
     config->transport = ParseTransportKind(v);
+  if (const char* v = std::getenv("TONUS_SECURITY_DIR"); v != nullptr && *v != '\0')
+    config->security_dir = v;
+  if (const char* v = std::getenv("TONUS_SECURITY_ROLE"); v != nullptr && *v != '\0')
+    config->security_role = v;
 }
 
 }  // namespace tonus::dds

@@ -53,9 +53,22 @@ struct DdsConfig {
   // ms, shared-memory port healthy-check timeout (see kLosslessShmHealthyCheckMs); 0 = Fast
   // DDS's default (1000 ms). Applies to every shared-memory transport of the participant.
   uint32_t shm_healthy_check_timeout_ms = 0;
+  // DDS Security (docs/security.md): the directory written by deploy/security/tonus-security
+  // init; empty = no security. The participant authenticates as `security_role` with the files
+  // of security_dir/<role>/ (kSecurityFiles), on top of whatever profile and transport are set.
+  std::string security_dir;
+  std::string security_role;  // e.g. "posture", "replay", "observer"; needed with security_dir
 
   bool IsValid(std::string* why) const;
 };
+
+// The files every secured participant reads from security_dir/<role>/.
+inline constexpr const char* kSecurityFiles[] = {"identity_ca.pem", "cert.pem",
+                                                 "key.pem",         "permissions_ca.pem",
+                                                 "governance.p7s",  "permissions.p7s"};
+// The first of kSecurityFiles missing (or unreadable) under dir/role/, as a path; "" when every
+// one is there.
+std::string MissingSecurityFile(const std::string& dir, const std::string& role);
 
 // The lossless settings every participant of a lossless run needs, also a test's or a tool's own
 // (docs/dds.md, "Stalled subscribers"): the long lease, and the long shared-memory healthy check
@@ -65,7 +78,8 @@ struct DdsConfig {
 void MakeLossless(DdsConfig* config);
 
 // Overrides fields from the environment: TONUS_DOMAIN_ID (integer), TONUS_DDS_PROFILES (path),
-// TONUS_DDS_TRANSPORT (profile|shm|udp|both). Throws std::invalid_argument on a malformed value.
+// TONUS_DDS_TRANSPORT (profile|shm|udp|both), TONUS_SECURITY_DIR and TONUS_SECURITY_ROLE
+// (security_dir / security_role; empty = keep). Throws std::invalid_argument on a malformed value.
 void ApplyEnvironment(DdsConfig* config);
 
 }  // namespace tonus::dds

@@ -20,6 +20,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/flowcontrol/FlowControllerDescriptor.hpp>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <set>
@@ -71,6 +72,37 @@ void LoadProfilesOnce(const std::string& path) {
   loaded.insert(path);
 }
 
+// DDS Security with the builtin plugins of Fast DDS (authentication PKI-DH, access control
+// Access-Permissions, cryptography AES-GCM-GMAC), on top of the profile's QoS and transports.
+// Files from config.security_dir/<role>/ (deploy/security/tonus-security init); a missing one is
+// a setup error naming it.
+void ApplySecurity(const DdsConfig& config, fdds::DomainParticipantQos* pqos) {
+  const std::string missing = MissingSecurityFile(config.security_dir, config.security_role);
+  if (!missing.empty())
+    throw std::runtime_error("DDS security: '" + missing + "' is missing or unreadable (role '" +
+                             config.security_role + "', --secure " + config.security_dir +
+                             "; deploy/security/tonus-security init DIR writes it)");
+  std::error_code ec;
+  const std::string dir =
+      std::filesystem::absolute(config.security_dir + "/" + config.security_role, ec).string();
+  auto uri = [&dir](const char* file) { return "file:" + dir + "/" + file; };
+  auto& props = pqos->properties().properties();
+  auto set = [&props](const std::string& name, const std::string& value) {
+    props.emplace_back(name, value);
+  };
+  const std::string pki = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string acl = "dds.sec.access.builtin.Access-Permissions.";
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set(pki + "identity_ca", uri("identity_ca.pem"));
+  set(pki + "identity_certificate", uri("cert.pem"));
+  set(pki + "private_key", uri("key.pem"));
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set(acl + "permissions_ca", uri("permissions_ca.pem"));
+  set(acl + "governance", uri("governance.p7s"));
+  set(acl + "permissions", uri("permissions.p7s"));
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
 }  // namespace
 
 // The participant and what its endpoints need. Shared (shared_ptr) by the transport and every
@@ -120,6 +152,14 @@ struct FastDdsTransport::Impl {
 
 namespace {
 
+// Under security a refused endpoint is most often one the role's permissions do not allow.
+std::string NotPermittedHint(const FastDdsTransport::Impl& impl, const char* what) {
+  if (impl.config.security_dir.empty()) return "";
+  return std::string(": is role '") + impl.config.security_role + "' permitted to " + what +
+         " it? (" + impl.config.security_dir + "/" + impl.config.security_role +
+         "/permissions.xml; tonus-security roles lists every role's topics)";
+}
+
 template <class Msg>
 class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListener {
   using D = typename DdsTypeOf<Msg>::type;
@@ -146,7 +186,7 @@ class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListe
     writer_ = impl_->publisher->create_datawriter(topic, qos, this, fdds::StatusMask::all());
     if (writer_ == nullptr)
       throw std::runtime_error("DDS: cannot create a writer on '" + o.topic + "' with profile '" +
-                               o.profile + "'");
+                               o.profile + "'" + NotPermittedHint(*impl_, "publish"));
   }
   ~FastPublisher() override { impl_->publisher->delete_datawriter(writer_); }
   int32_t matched() const override { return matched_.load(); }
@@ -211,7 +251,7 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
     reader_ = impl_->subscriber->create_datareader(topic, qos, this, fdds::StatusMask::all());
     if (reader_ == nullptr)
       throw std::runtime_error("DDS: cannot create a reader on '" + o.topic + "' with profile '" +
-                               o.profile + "'");
+                               o.profile + "'" + NotPermittedHint(*impl_, "subscribe"));
   }
   ~FastSubscriber() override { impl_->subscriber->delete_datareader(reader_); }
 
@@ -350,12 +390,19 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
     fc->period_ms = config.flow_period_ms;
     pqos.flow_controllers().push_back(fc);
   }
+  if (!config.security_dir.empty()) ApplySecurity(config, &pqos);
   impl_->participant = factory->create_participant(config.domain_id, pqos);
   if (impl_->participant == nullptr)
-    throw std::runtime_error("DDS: cannot create a participant on domain " +
-                             std::to_string(config.domain_id) + " with profile '" +
-                             config.participant_profile + "' (transport " +
-                             ToString(config.transport) + ")");
+    throw std::runtime_error(
+        "DDS: cannot create a participant on domain " + std::to_string(config.domain_id) +
+        " with profile '" + config.participant_profile + "' (transport " +
+        ToString(config.transport) + ")" +
+        (config.security_dir.empty()
+             ? std::string()
+             : " secured as role '" + config.security_role + "' from '" + config.security_dir +
+                   "/" + config.security_role +
+                   "/' (Fast DDS's [fastdds] error above says why: a certificate not from the "
+                   "identity CA, expired, or a document not signed by the permissions CA)"));
   impl_->publisher = impl_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   impl_->subscriber = impl_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (impl_->publisher == nullptr || impl_->subscriber == nullptr)

@@ -48,7 +48,10 @@ dds::DdsConfig ServiceContext::MakeDdsConfig() const {
   dds::DdsConfig config;
   config.profiles_xml = DefaultProfilesPath();
   config.participant_name = "tonus_" + name_;
-  dds::ApplyEnvironment(&config);
+  config.security_role = name_;
+  dds::ApplyEnvironment(&config);  // TONUS_SECURITY_DIR too (systemd: deploy/systemd/tonus.env)
+  if (!flags_.secure_dir.empty()) config.security_dir = flags_.secure_dir;
+  if (!flags_.role.empty()) config.security_role = flags_.role;
   if (flags_.domain_id >= 0) config.domain_id = flags_.domain_id;
   if (!flags_.profiles_xml.empty()) config.profiles_xml = flags_.profiles_xml;
   if (!flags_.participant_profile.empty()) config.participant_profile = flags_.participant_profile;
@@ -66,6 +69,9 @@ std::unique_ptr<dds::Transport> ServiceContext::MakeTransport() const {
   const dds::DdsConfig config = MakeDdsConfig();
   spdlog::info("dds: domain {} participant profile '{}' from {}", config.domain_id,
                config.participant_profile, config.profiles_xml);
+  if (!config.security_dir.empty())
+    spdlog::info("dds: secured as role '{}' ({}/{}/)", config.security_role, config.security_dir,
+                 config.security_role);
   auto transport = std::make_unique<dds::FastDdsTransport>(config);
   transports_->push_back(transport->state());
   if (!*status_)
@@ -156,6 +162,16 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
   app.add_option("--log-file", flags.log_file, "also log to this file");
   app.add_flag("--lossless", flags.lossless,
                "reliable keep-all endpoints with backpressure (as-fast-as-possible replay)");
+  app.add_option("--secure", flags.secure_dir,
+                 "DDS Security: authenticate, check permissions and encrypt with the files of "
+                 "DIR/<role>/ written by tonus-security init (docs/security.md; overrides "
+                 "TONUS_SECURITY_DIR; default: off)")
+      ->type_name("DIR")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--role", flags.role,
+                 "security role whose files --secure reads (default: " + name +
+                     "; e.g. observer for a read-only monitor)")
+      ->type_name("ROLE");
   if (add_flags) add_flags(app);
   try {
     app.parse(argc, argv);

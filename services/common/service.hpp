@@ -56,6 +56,8 @@ struct ServiceFlags {
   std::string log_file;               // --log-file (default: stderr only)
   bool lossless = false;              // --lossless: every endpoint on tonus_replay_lossless with
                           // backpressure, for as-fast-as-possible replay without loss (spec §3)
+  std::string secure_dir;  // --secure: DDS Security files (tonus-security init); "" = off
+  std::string role;        // --role: whose files in secure_dir (default: the service's name)
 };
 
 class ServiceContext {

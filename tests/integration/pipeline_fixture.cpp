@@ -1,10 +1,10 @@
 #include "pipeline_fixture.hpp"
 
-#include <cstdlib>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <stdexcept>
@@ -42,6 +42,7 @@ std::vector<std::string> CommonArgs(const PipelineOptions& options) {
                                    "--log-level",
                                    "info"};
   if (options.lossless) args.push_back("--lossless");
+  if (!options.secure_dir.empty()) args.insert(args.end(), {"--secure", options.secure_dir});
   return args;
 }
 
@@ -93,6 +94,10 @@ PipelineRun::PipelineRun(const std::string& name, const PipelineOptions& options
   // Created before any process, so it creates the host's shared discovery port: with the
   // default 1 s healthy check, Fast DDS would give up the ports of a stalled subscriber.
   if (options_.lossless) dds::MakeLossless(&dds_config);
+  if (!options_.secure_dir.empty()) {
+    dds_config.security_dir = options_.secure_dir;
+    dds_config.security_role = "monitor";  // reads the status topic like the monitor
+  }
   status_transport_ = std::make_unique<dds::FastDdsTransport>(dds_config);
   dds::EndpointOptions status;
   status.queue_capacity = 8192;

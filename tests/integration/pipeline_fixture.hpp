@@ -28,6 +28,9 @@ struct PipelineOptions {
   std::string recording = std::string(TONUS_SOURCE_DIR) + "/replay/data/session-p5p7";
   bool with_cyclone = false;  // also start tests/cyclone_tap (needs a UDP participant profile)
   double replay_speed = 0.0;  // 0 = --max-speed
+  // DDS Security: a `tonus-security init` directory; every process (and the test's own status
+  // subscriber, as role monitor) runs with --secure DIR in its own role. "" = unsecured.
+  std::string secure_dir;
 };
 
 class PipelineRun {

@@ -19,7 +19,8 @@ foreach(_program ${TONUS_PROGRAMS})
   endif()
 endforeach()
 install(TARGETS ${_tonus_targets} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(PROGRAMS deploy/scripts/tonus-pipeline DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(PROGRAMS deploy/scripts/tonus-pipeline deploy/security/tonus-security
+        DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Read-only data.
 install(DIRECTORY deploy/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tonus/data)

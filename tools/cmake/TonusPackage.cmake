@@ -13,6 +13,8 @@ set(CPACK_DEBIAN_PACKAGE_MAINTAINER "Tonus project <tonus@localhost>")
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+# tonus-security (a script) runs openssl; shlibdeps only sees the binaries.
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "openssl")
 # The install script decides /etc/tonus from the prefix /usr: that needs DESTDIR staging with
 # the real prefix (not a staging prefix).
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
