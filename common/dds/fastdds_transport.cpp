@@ -75,13 +75,17 @@ void LoadProfilesOnce(const std::string& path) {
 // DDS Security with the builtin plugins of Fast DDS (authentication PKI-DH, access control
 // Access-Permissions, cryptography AES-GCM-GMAC), on top of the profile's QoS and transports.
 // Files from config.security_dir/<role>/ (deploy/security/tonus-security init); a missing one is
-// a setup error naming it.
-void ApplySecurity(const DdsConfig& config, fdds::DomainParticipantQos* pqos) {
+// a setup error naming it (CheckSecurityFiles, before anything else of the participant).
+void CheckSecurityFiles(const DdsConfig& config) {
+  if (config.security_dir.empty()) return;
   const std::string missing = MissingSecurityFile(config.security_dir, config.security_role);
   if (!missing.empty())
     throw std::runtime_error("DDS security: '" + missing + "' is missing or unreadable (role '" +
                              config.security_role + "', --secure " + config.security_dir +
                              "; deploy/security/tonus-security init DIR writes it)");
+}
+
+void ApplySecurity(const DdsConfig& config, fdds::DomainParticipantQos* pqos) {
   std::error_code ec;
   const std::string dir =
       std::filesystem::absolute(config.security_dir + "/" + config.security_role, ec).string();
@@ -340,6 +344,7 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
 FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_shared<Impl>()) {
   std::string why;
   if (!config.IsValid(&why)) throw std::runtime_error("DDS configuration: " + why);
+  CheckSecurityFiles(config);
   impl_->config = config;
   impl_->state = state();
   LoadProfilesOnce(config.profiles_xml);

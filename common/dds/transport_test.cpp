@@ -117,6 +117,30 @@ TEST(DdsConfig, LosslessOutlastsTheStallItPromisesToSurvive) {
   EXPECT_GT(c.shm_healthy_check_timeout_ms, 60000u);
 }
 
+TEST(DdsConfig, SecurityNeedsARoleAndNamesTheMissingFile) {
+  DdsConfig c;
+  c.security_dir = "/nonexistent/security";
+  std::string why;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("dds.security_role is empty"), std::string::npos) << why;
+  c.security_role = "Posture/../x";
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("'Posture/../x'"), std::string::npos) << why;
+  c.security_role = "posture";
+  EXPECT_TRUE(c.IsValid(&why)) << why;
+  // The first missing file is named, and a participant is refused before Fast DDS sees it.
+  EXPECT_EQ(MissingSecurityFile(c.security_dir, "posture"),
+            "/nonexistent/security/posture/identity_ca.pem");
+  try {
+    FastDdsTransport t(c);
+    ADD_FAILURE() << "a participant was created without its security files";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/security/posture/identity_ca.pem"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(DomainLease, RemovesLeftoverShmPortsOfTheGivenDomainOnly) {
   const DomainLease lease = DomainLease::Acquire(2);
   auto port_file = [](int domain, const char* suffix) {

@@ -73,10 +73,32 @@ struct Intruder {
   }
 };
 
+// DIR/expired/retuner: our retuner's files with its key certified by our identity CA until
+// yesterday (openssl x509 -days -1), i.e. an expired certificate.
+void MakeExpired(const std::string& keys) {
+  const std::string ours = keys + "/ours", out = keys + "/expired/retuner";
+  const std::string cmd =
+      "mkdir -p " + out + " && cp " + ours + "/retuner/* " + out + " && openssl req -new -key " +
+      out + "/key.pem -subj /O=Tonus/CN=tonus-retuner" + " 2>/dev/null | openssl x509 -req -CA " +
+      ours + "/identity_ca.pem -CAkey " + ours + "/identity_ca.key.pem -days -1 -out " + out +
+      "/cert.pem 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const std::string check =
+      SecurityTool() + " check " + keys + "/expired > " + keys +
+      "/check.txt 2>&1; test $? -ne 0 && grep -q 'retuner/cert.pem .*EXPIRED' " + keys +
+      "/check.txt";
+  EXPECT_EQ(std::system(check.c_str()), 0)
+      << "check must report the expired certificate: " << launch::ReadFile(keys + "/check.txt");
+  const std::string good = SecurityTool() + " check " + ours + " >/dev/null 2>&1";
+  EXPECT_EQ(std::system(good.c_str()), 0) << good;
+}
+
 TEST(Security, SecuredChainDeliversAndRefusesIntruders) {
   const std::string keys = launch::MakeTempDir("security_keys");
   Init(keys + "/ours");
   Init(keys + "/theirs");  // another deployment: other identity and permissions CAs
+  if (HasFatalFailure()) return;
+  MakeExpired(keys);
   if (HasFatalFailure()) return;
 
   PipelineOptions options;
@@ -95,6 +117,15 @@ TEST(Security, SecuredChainDeliversAndRefusesIntruders) {
 
   Intruder plain(Peer(run.domain(), "plain", "", ""));
   Intruder foreign(Peer(run.domain(), "foreign", keys + "/theirs", "retuner"));
+  // An expired certificate: Fast DDS may refuse the participant itself, or it joins and is
+  // never authenticated by the others; either way nothing may get through.
+  std::unique_ptr<Intruder> expired;
+  try {
+    expired =
+        std::make_unique<Intruder>(Peer(run.domain(), "expired", keys + "/expired", "retuner"));
+  } catch (const std::runtime_error& e) {
+    RecordProperty("expired_refused_at_creation", e.what());
+  }
 
   std::atomic<bool> stop{false};
   std::size_t observed_impedance = 0;
@@ -103,6 +134,7 @@ TEST(Security, SecuredChainDeliversAndRefusesIntruders) {
     while (!stop.load()) {
       plain.Tick(t);
       foreign.Tick(t);
+      if (expired) expired->Tick(t);
       observed->Drain([&](const msg::ArmImpedance&) { ++observed_impedance; });
       ++t;
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -131,7 +163,8 @@ TEST(Security, SecuredChainDeliversAndRefusesIntruders) {
   EXPECT_GT(observed_impedance, 0u) << "the observer may read estimates";
 
   // Nothing reached or left the intruders.
-  for (const Intruder* who : {&plain, &foreign}) {
+  for (const Intruder* who : {&plain, &foreign, expired.get()}) {
+    if (who == nullptr) continue;
     EXPECT_EQ(who->got_emg, 0u);
     EXPECT_EQ(who->got_impedance, 0u);
     EXPECT_EQ(who->got_admittance, 0u);
