@@ -89,7 +89,7 @@ void ApplySecurity(const DdsConfig& config, fdds::DomainParticipantQos* pqos) {
   std::error_code ec;
   const std::string dir =
       std::filesystem::absolute(config.security_dir + "/" + config.security_role, ec).string();
-  auto uri = [&dir](const char* file) { return "file:" + dir + "/" + file; };
+  auto uri = [&dir](const char* file) { return "file://" + dir + "/" + file; };  // file:///abs
   auto& props = pqos->properties().properties();
   auto set = [&props](const std::string& name, const std::string& value) {
     props.emplace_back(name, value);

@@ -166,8 +166,7 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
                  "DDS Security: authenticate, check permissions and encrypt with the files of "
                  "DIR/<role>/ written by tonus-security init (docs/security.md; overrides "
                  "TONUS_SECURITY_DIR; default: off)")
-      ->type_name("DIR")
-      ->check(CLI::ExistingDirectory);
+      ->type_name("DIR");  // a missing DIR/<role>/ file is a setup error naming it (exit 1)
   app.add_option("--role", flags.role,
                  "security role whose files --secure reads (default: " + name +
                      "; e.g. observer for a read-only monitor)")

@@ -1,5 +1,5 @@
 # `cmake --install build --prefix P` and `cpack -G DEB` (README "Install"). FHS layout:
-#   P/bin/                     the binaries and tonus-pipeline
+#   P/bin/                     the binaries, tonus-pipeline and tonus-security
 #   P/share/tonus/data/        thesis tables, assumed trial positions, myo-readings (MIT, LICENSE)
 #   P/share/tonus/recordings/  the bundled session (session-p5p7)
 #   P/etc/tonus/               service configs, calibration.yaml, damping_table.yaml,

@@ -79,7 +79,7 @@ function(_tonus_roff text out)
 endfunction()
 
 set(_pages "")
-foreach(_program ${TONUS_INSTALLED_PROGRAMS} tonus-pipeline)
+foreach(_program ${TONUS_INSTALLED_PROGRAMS} tonus-pipeline tonus-security)
   set(_exe "${_destdir}${_bin}/${_program}")
   _tonus_help("${_exe}" "" _text)
   set(_full "${_text}")
