@@ -35,6 +35,7 @@ dds::DdsConfig Peer(int domain, const std::string& name, const std::string& secu
   c.domain_id = domain;
   c.profiles_xml = std::string(TONUS_SOURCE_DIR) + "/deploy/qos/tonus_profiles.xml";
   c.participant_name = name;
+  c.participant_profile = "tonus_participant_udp_localhost";
   c.security_dir = secure_dir;
   c.security_role = role;
   MakeLossless(&c);  // like every participant of a lossless run (docs/dds.md)
@@ -50,13 +51,29 @@ struct Intruder {
   std::unique_ptr<dds::Publisher<msg::AdmittanceCommand>> command;
   std::size_t got_emg = 0, got_impedance = 0, got_admittance = 0;
   int max_command_readers = 0;
+  int own_readers = 0;
 
-  explicit Intruder(const dds::DdsConfig& config)
-      : transport(std::make_unique<dds::FastDdsTransport>(config)) {
-    emg = transport->CreateSubscriber<msg::EmgSample>();
-    impedance = transport->CreateSubscriber<msg::ArmImpedance>();
-    admittance = transport->CreateSubscriber<msg::AdmittanceCommand>();
-    command = transport->CreatePublisher<msg::AdmittanceCommand>();
+  // Endpoints its own permissions refuse (a valid identity of another deployment may only have
+  // some) stay null: the others are what is tested.
+  // own_readers: readers of its own deployment that may match its command writer (its own
+  // admittance reader, a colleague's). Endpoints on the lossless profiles, like the pipeline's
+  // (the live profiles do not match lossless endpoints: a count of 0 would prove nothing).
+  Intruder(const dds::DdsConfig& config, int own)
+      : transport(std::make_unique<dds::FastDdsTransport>(config)), own_readers(own) {
+    dds::EndpointOptions o;
+    o.profile = dds::kProfileReplayLossless;
+    o.queue_capacity = 100000;
+    Try([&] { emg = transport->CreateSubscriber<msg::EmgSample>(o); });
+    Try([&] { impedance = transport->CreateSubscriber<msg::ArmImpedance>(o); });
+    Try([&] { admittance = transport->CreateSubscriber<msg::AdmittanceCommand>(o); });
+    Try([&] { command = transport->CreatePublisher<msg::AdmittanceCommand>(o); });
+  }
+  template <class F>
+  static void Try(F f) {
+    try {
+      f();
+    } catch (const std::runtime_error&) {
+    }
   }
   void Tick(int64_t stamp_ns) {
     msg::AdmittanceCommand c;
@@ -65,11 +82,16 @@ struct Intruder {
     c.d_d = {kIntruderDamping, 0, 0, 0, kIntruderDamping, 0, 0, 0, kIntruderDamping};
     c.m_d_robot = c.m_d;
     c.d_d_robot = c.d_d;
-    command->Publish(c);
-    max_command_readers = std::max(max_command_readers, command->matched());
-    emg->Drain([&](const msg::EmgSample&) { ++got_emg; });
-    impedance->Drain([&](const msg::ArmImpedance&) { ++got_impedance; });
-    admittance->Drain([&](const msg::AdmittanceCommand&) { ++got_admittance; });
+    if (command) {
+      command->Publish(c);
+      max_command_readers = std::max(max_command_readers, command->matched());
+    }
+    if (emg) emg->Drain([&](const msg::EmgSample&) { ++got_emg; });
+    if (impedance) impedance->Drain([&](const msg::ArmImpedance&) { ++got_impedance; });
+    if (admittance)  // the pipeline's commands, not its own deployment's
+      admittance->Drain([&](const msg::AdmittanceCommand& m) {
+        if (m.d_d[0] != kIntruderDamping) ++got_admittance;
+      });
   }
 };
 
@@ -103,6 +125,7 @@ TEST(Security, SecuredChainDeliversAndRefusesIntruders) {
 
   PipelineOptions options;
   options.secure_dir = keys + "/ours";
+  options.participant_profile = "tonus_participant_udp_localhost";
   PipelineRun run("security", options);
 
   // The observer: a valid identity with read-only permissions (estimates and commands).
@@ -111,18 +134,22 @@ TEST(Security, SecuredChainDeliversAndRefusesIntruders) {
       << "the observer role may not publish admittance commands";
   EXPECT_THROW(observer.CreateSubscriber<msg::EmgSample>(), std::runtime_error)
       << "the observer role may not read EMG";
-  dds::EndpointOptions deep;
+  dds::EndpointOptions deep;  // lossless, like the pipeline's endpoints
+  deep.profile = dds::kProfileReplayLossless;
   deep.queue_capacity = 100000;
   auto observed = observer.CreateSubscriber<msg::ArmImpedance>(deep);
 
-  Intruder plain(Peer(run.domain(), "plain", "", ""));
-  Intruder foreign(Peer(run.domain(), "foreign", keys + "/theirs", "retuner"));
+  Intruder plain(Peer(run.domain(), "plain", "", ""), 1);
+  // Another deployment's identities: its recorder (reads every topic) and its retuner.
+  Intruder foreign(Peer(run.domain(), "foreign_record", keys + "/theirs", "record"), 0);
+  Intruder foreign_writer(Peer(run.domain(), "foreign_retuner", keys + "/theirs", "retuner"), 1);
+  ASSERT_TRUE(plain.emg && plain.command && foreign.emg && foreign_writer.command);
   // An expired certificate: Fast DDS may refuse the participant itself, or it joins and is
   // never authenticated by the others; either way nothing may get through.
   std::unique_ptr<Intruder> expired;
   try {
     expired =
-        std::make_unique<Intruder>(Peer(run.domain(), "expired", keys + "/expired", "retuner"));
+        std::make_unique<Intruder>(Peer(run.domain(), "expired", keys + "/expired", "retuner"), 0);
   } catch (const std::runtime_error& e) {
     RecordProperty("expired_refused_at_creation", e.what());
   }
@@ -134,6 +161,7 @@ TEST(Security, SecuredChainDeliversAndRefusesIntruders) {
     while (!stop.load()) {
       plain.Tick(t);
       foreign.Tick(t);
+      foreign_writer.Tick(t);
       if (expired) expired->Tick(t);
       observed->Drain([&](const msg::ArmImpedance&) { ++observed_impedance; });
       ++t;
@@ -148,6 +176,9 @@ TEST(Security, SecuredChainDeliversAndRefusesIntruders) {
   ASSERT_EQ(replay, 0) << run.Logs();
   ASSERT_EQ(monitor, 0) << run.Logs();
 
+  const std::vector<std::string> bad = run.Finish();
+  EXPECT_TRUE(bad.empty()) << ::testing::PrintToString(bad) << "\n" << run.Logs();
+  // Every service's last status (sent on exit) is in now.
   // The secured chain delivered: the monitor holds what each service says it published.
   std::map<std::string, uint64_t> published;
   for (const auto& s : run.Statuses(true)) published[s.process.Str()] = s.published;
@@ -163,20 +194,19 @@ TEST(Security, SecuredChainDeliversAndRefusesIntruders) {
   EXPECT_GT(observed_impedance, 0u) << "the observer may read estimates";
 
   // Nothing reached or left the intruders.
-  for (const Intruder* who : {&plain, &foreign, expired.get()}) {
+  for (const Intruder* who : {&plain, &foreign, &foreign_writer, expired.get()}) {
     if (who == nullptr) continue;
     EXPECT_EQ(who->got_emg, 0u);
     EXPECT_EQ(who->got_impedance, 0u);
     EXPECT_EQ(who->got_admittance, 0u);
-    EXPECT_EQ(who->max_command_readers, 0) << "an intruder's command writer matched a reader";
+    EXPECT_LE(who->max_command_readers, who->own_readers)
+        << "an intruder's command writer matched a reader of the pipeline";
   }
   const core::CsvTable a = core::ReadCsv(run.MonitorCsv("admittance"));
   EXPECT_GT(a.rows.size(), 0u);
   for (const auto& row : a.rows)
     for (const double v : row) ASSERT_NE(v, kIntruderDamping) << "an injected command arrived";
 
-  const std::vector<std::string> bad = run.Finish();
-  EXPECT_TRUE(bad.empty()) << ::testing::PrintToString(bad) << "\n" << run.Logs();
   if (!HasFailure()) launch::RemoveTree(keys);
 }
 
