@@ -125,6 +125,8 @@ TEST(Security, SecuredChainDeliversAndRefusesIntruders) {
 
   PipelineOptions options;
   options.secure_dir = keys + "/ours";
+  // UDP on loopback: secured over shared memory, Fast DDS 2.9.1 matched endpoints unreliably in
+  // our runs (a reader that never matched; a monitor not ready in 90 s; docs/security.md).
   options.participant_profile = "tonus_participant_udp_localhost";
   PipelineRun run("security", options);
 
