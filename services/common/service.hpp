@@ -59,6 +59,8 @@ struct ServiceFlags {
   std::string ready_file;  // --ready-file: written (atomically) once the node runs and every
                            // reader of a pipeline topic has matched a writer (not the sensor
                            // inputs); only nodes that report node counts write it
+  std::string secure_dir;  // --secure: DDS Security files (tonus-security init); "" = off
+  std::string role;        // --role: whose files in secure_dir (default: the service's name)
 };
 
 class ServiceContext {

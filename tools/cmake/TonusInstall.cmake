@@ -1,5 +1,5 @@
 # `cmake --install build --prefix P` and `cpack -G DEB` (README "Install"). FHS layout:
-#   P/bin/                     the binaries and tonus-pipeline
+#   P/bin/                     the binaries, tonus-pipeline and tonus-security
 #   P/share/tonus/data/        thesis tables, assumed trial positions, myo-readings (MIT, LICENSE)
 #   P/share/tonus/recordings/  the bundled session (session-p5p7)
 #   P/etc/tonus/               service configs, calibration.yaml, damping_table.yaml,
@@ -19,7 +19,8 @@ foreach(_program ${TONUS_PROGRAMS})
   endif()
 endforeach()
 install(TARGETS ${_tonus_targets} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(PROGRAMS deploy/scripts/tonus-pipeline DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(PROGRAMS deploy/scripts/tonus-pipeline deploy/security/tonus-security
+        DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Read-only data.
 install(DIRECTORY deploy/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tonus/data)
