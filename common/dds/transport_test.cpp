@@ -417,7 +417,7 @@ TEST(FastDdsTransport, ReadersAwaitingAWriterAreCountedUntilTheyMatch) {
   c.profiles_xml = kProfiles;
   c.participant_profile = kParticipantShm;
   FastDdsTransport t(c);
-  std::atomic<int32_t>& awaiting = t.state().readers_awaiting_writer;
+  std::atomic<int32_t>& awaiting = t.state()->readers_awaiting_writer;
   EndpointOptions o;
   o.topic = "rt/tonus/arm/posture_ready_test";
   auto posture = t.CreateSubscriber<msg::ArmPosture>(o);

@@ -102,12 +102,18 @@ TEST(LiveBurst, CoactivationLosesNothingAfterTheMvcWindow) {
   const int64_t window_end_ns = start_ns + 1000 * kPeriodNs;  // mvc.end_s = 5 s
   for (std::size_t i = 0; i < got.size(); ++i) {
     ASSERT_EQ((got[i].stamp_ns - start_ns) % kPeriodNs, 0) << i;
-    if (i > 0) ASSERT_GT(got[i].stamp_ns, got[i - 1].stamp_ns) << i;  // each stamp once, in order
-    if (got[i].stamp_ns <= window_end_ns) ASSERT_FALSE(got[i].valid) << i;  // uncalibrated
+    if (i > 0) {
+      ASSERT_GT(got[i].stamp_ns, got[i - 1].stamp_ns) << i;  // each stamp once, in order
+    }
+    if (got[i].stamp_ns <= window_end_ns) {
+      ASSERT_FALSE(got[i].valid) << i;  // uncalibrated
+    }
     valid += got[i].valid ? 1 : 0;
   }
   // Warm filters: valid from the first sample after the window (when nothing was missed).
-  if (last.received == kSamples) EXPECT_EQ(valid, kSamples - 1001);
+  if (last.received == kSamples) {
+    EXPECT_EQ(valid, kSamples - 1001);
+  }
   EXPECT_GT(valid, 0u);
   if (!::testing::Test::HasFailure()) launch::RemoveTree(dir);
 }

@@ -21,9 +21,6 @@ int main(int argc, char** argv) {
                        "stop after N arm/stiffness messages");
         app.add_option("--until-admittance", options.until_admittance,
                        "stop after N controller/admittance messages");
-        app.add_option("--ready-file", options.ready_file,
-                       "write this file once every topic has a matched writer (start the "
-                       "replay after it appears: then nothing is missed at the start)");
       },
       [&](const tonus::service::ServiceContext& ctx) {
         // The monitor has no configuration keys (its settings are flags): a --config file must be

@@ -208,25 +208,16 @@ void MonitorNode::DrainEvents() {
   }
 }
 
-void MonitorNode::MaybeWriteReady() {
-  if (ready_written_ || options_.ready_file.empty()) return;
-  if (posture_->status().matched_writers < 1 || coactivation_->status().matched_writers < 1 ||
-      stiffness_->status().matched_writers < 1 || impedance_->status().matched_writers < 1 ||
-      admittance_->status().matched_writers < 1)
-    return;
-  core::WriteFileAtomically(options_.ready_file, "ready\n");
-  ready_written_ = true;
-  spdlog::info("monitor: every topic has a matched writer (wrote {})", options_.ready_file);
-}
-
 int MonitorNode::Run(service::ShutdownFlag shutdown) {
+  // The first report says the monitor is set up: --ready-file (services/common) is written once
+  // every topic then has a matched writer (start the replay after it: nothing is missed).
+  node_counts_->Set(0, 0, 0, 0);
   const int64_t start = service::SteadyNowNs();
   while (!shutdown.requested()) {
     transport_.activity().WaitFor(std::chrono::milliseconds(20));
     Drain();
     DrainEvents();
     DrainStatus();
-    MaybeWriteReady();
     const int64_t now = service::SteadyNowNs();
     if (options_.duration_s > 0 && now - start > static_cast<int64_t>(options_.duration_s * 1e9))
       break;

@@ -20,8 +20,6 @@ struct MonitorOptions {
   double idle_timeout_s = 0.0;    // [s] stop when nothing arrived for this long after the first
   uint64_t until_stiffness = 0;   // stop after this many arm/stiffness messages (0: no limit)
   uint64_t until_admittance = 0;  // stop after this many controller/admittance messages
-  std::string ready_file;         // written (atomically) once every topic has a matched writer: the
-                                  // event a test or script waits for before it starts a replay
 };
 
 struct TopicCounts {
@@ -77,8 +75,6 @@ class MonitorNode {
   std::map<std::string, Stat> stats_;
   int64_t last_arrival_ns_ = 0;
   int domain_ = 0;  // for messages
-  bool ready_written_ = false;
-  void MaybeWriteReady();
 };
 
 }  // namespace tonus::monitor
