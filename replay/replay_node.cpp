@@ -27,8 +27,11 @@ class ReplayNode::StreamPublisher {
  public:
   virtual ~StreamPublisher() = default;
   // Publishes the entry's message shifted by `step`. False when the middleware refused it.
+  // `retrying`: the caller retries a refused sample (not counted as lost; CountRefused() when
+  // it gives up).
   virtual bool Publish(const Recording& rec, const ReplayPlan& plan, uint32_t stream,
-                       const ReplayPlan::Step& step) = 0;
+                       const ReplayPlan::Step& step, bool retrying) = 0;
+  virtual void CountRefused() = 0;
   virtual int32_t matched() const = 0;
   virtual bool WaitForAcknowledgments(std::chrono::nanoseconds timeout) = 0;
   virtual const std::string& profile() const = 0;
@@ -41,7 +44,7 @@ class TypedPublisher final : public ReplayNode::StreamPublisher {
  public:
   explicit TypedPublisher(std::unique_ptr<dds::Publisher<Msg>> pub) : pub_(std::move(pub)) {}
   bool Publish(const Recording& rec, const ReplayPlan& plan, uint32_t stream,
-               const ReplayPlan::Step& step) override {
+               const ReplayPlan::Step& step, bool retrying) override {
     Msg m = rec.MessageOf<Msg>(rec.entries()[step.entry]);  // trivially copyable: no allocation
     if (step.shift_ns != 0) {
       m.stamp_ns += step.shift_ns;
@@ -51,8 +54,9 @@ class TypedPublisher final : public ReplayNode::StreamPublisher {
       if constexpr (std::is_same_v<Msg, msg::EmgSample> || std::is_same_v<Msg, msg::ImuSample>)
         m.seq += plan.SeqShift(stream, m.armband, step.loop);
     }
-    return pub_->Publish(m);
+    return retrying ? pub_->TryPublish(m) : pub_->Publish(m);
   }
+  void CountRefused() override { pub_->CountRefused(); }
   int32_t matched() const override { return pub_->matched(); }
   bool WaitForAcknowledgments(std::chrono::nanoseconds timeout) override {
     return pub_->WaitForAcknowledgments(timeout);
@@ -114,8 +118,9 @@ bool ReplayNode::PublishStep(const ReplayPlan::Step& step, const service::Shutdo
   ReplayPlan::Step shifted = step;
   shifted.shift_ns += restamp_offset_ns_;
   c.max_matched = std::max(c.max_matched, publishers_[s]->matched());
+  const bool retrying = lossless_ && shutdown != nullptr;
   while (true) {
-    if (publishers_[s]->Publish(recording_, plan_, s, shifted)) {
+    if (publishers_[s]->Publish(recording_, plan_, s, shifted, retrying)) {
       ++c.sent;
       const Entry& e = recording_.entries()[step.entry];
       int armband = -1;
@@ -129,7 +134,8 @@ bool ReplayNode::PublishStep(const ReplayPlan::Step& step, const service::Shutdo
     }
     // A lossless writer refuses only after its history stayed full for max_blocking_time (60 s):
     // a reader stalled; keep trying (nothing may be dropped) unless we are asked to stop.
-    if (!lossless_ || shutdown == nullptr || shutdown->requested()) {
+    if (!retrying || shutdown->requested()) {
+      if (retrying) publishers_[s]->CountRefused();  // given up: now it is lost
       ++c.failed;
       return false;
     }
@@ -137,9 +143,13 @@ bool ReplayNode::PublishStep(const ReplayPlan::Step& step, const service::Shutdo
     const int64_t now = service::SteadyNowNs();
     if (now - last_warn_ns_ > kWarnEveryNs) {
       last_warn_ns_ = now;
-      spdlog::warn("{}: a reader has not taken samples for 60 s; still retrying ({} retries)",
-                   c.topic, c.retries);
+      spdlog::warn(
+          "{}: DDS refused a sample (a reader not taking samples for max_blocking_time, or the "
+          "transport out of buffers); retrying it, nothing is dropped ({} retries)",
+          c.topic, c.retries);
     }
+    // A refusal can also be immediate (transport out of buffers): do not spin on it.
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
 }
 

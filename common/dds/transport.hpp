@@ -223,15 +223,27 @@ class Publisher {
   // Publishes one sample; false when the middleware refused it (e.g. a reliable keep-all
   // history stayed full for the profile's max_blocking_time). Never throws.
   bool Publish(const Msg& m) noexcept {
+    const bool ok = TryPublish(m);
+    if (!ok) CountRefused();
+    return ok;
+  }
+  // Publish for a caller that retries the same sample until it is accepted (the lossless
+  // replay): a refusal is not counted, since the sample is not lost yet; a caller that gives up
+  // on it calls CountRefused().
+  bool TryPublish(const Msg& m) noexcept {
     const bool ok = DoPublish(m);
-    if (counted_)
-      (ok ? state_->published : state_->publish_failed).fetch_add(1, std::memory_order_relaxed);
-    (ok ? published_ : failed_).fetch_add(1, std::memory_order_relaxed);
     if (ok) {
+      if (counted_) state_->published.fetch_add(1, std::memory_order_relaxed);
+      published_.fetch_add(1, std::memory_order_relaxed);
       if (Recorder* r = recorder_.load(std::memory_order_acquire); r != nullptr)
         tap_.Tap(r, m, topic_, profile_, RecordedSample::Direction::kPublished);
     }
     return ok;
+  }
+  // One sample refused for good (counted in publish_failed: LOST downstream).
+  void CountRefused() noexcept {
+    if (counted_) state_->publish_failed.fetch_add(1, std::memory_order_relaxed);
+    failed_.fetch_add(1, std::memory_order_relaxed);
   }
   // Currently matched readers.
   virtual int32_t matched() const = 0;
@@ -360,7 +372,7 @@ class Subscriber {
   std::shared_ptr<TransportState> state_;  // declared before queue_: outlives it
   BoundedQueue<Msg> queue_;
   std::atomic<Recorder*> recorder_{nullptr};
-  const bool counted_;  // EndpointOptions::counted
+  const bool counted_;                              // EndpointOptions::counted
   std::atomic<bool> awaiting_first_writer_{false};  // counted in readers_awaiting_writer
   RecordTap tap_;
 };

@@ -157,6 +157,39 @@ TEST(DomainLease, RemovesLeftoverShmPortsOfTheGivenDomainOnly) {
   EXPECT_EQ(RemoveShmPortsOfDomain(lease.at(1)), 1);
 }
 
+// A publisher whose middleware refuses the first `refusals` writes.
+class RefusingPublisher final : public Publisher<msg::ArmStiffness> {
+ public:
+  RefusingPublisher(std::shared_ptr<TransportState> state, int refusals)
+      : Publisher<msg::ArmStiffness>("t", "p", std::move(state)), refusals_(refusals) {}
+  int32_t matched() const override { return 1; }
+  bool WaitForAcknowledgments(std::chrono::nanoseconds) override { return true; }
+
+ private:
+  bool DoPublish(const msg::ArmStiffness&) noexcept override { return refusals_-- <= 0; }
+  int refusals_;
+};
+
+TEST(Publisher, ARetriedRefusalIsNotALossAGivenUpOneIs) {
+  auto state = std::make_shared<TransportState>();
+  RefusingPublisher retried(state, 2);
+  msg::ArmStiffness m;
+  EXPECT_FALSE(retried.TryPublish(m));
+  EXPECT_FALSE(retried.TryPublish(m));
+  EXPECT_TRUE(retried.TryPublish(m));  // the same sample, accepted on the third try
+  EXPECT_EQ(state->counters().published, 1u);
+  EXPECT_EQ(state->counters().publish_failed, 0u);
+  RefusingPublisher given_up(state, 1);
+  EXPECT_FALSE(given_up.TryPublish(m));
+  given_up.CountRefused();  // the caller gave the sample up: now it is lost
+  EXPECT_EQ(state->counters().publish_failed, 1u);
+  EXPECT_EQ(given_up.failed(), 1u);
+  RefusingPublisher plain(state, 1);
+  EXPECT_FALSE(plain.Publish(m));  // Publish counts its own refusals
+  EXPECT_EQ(state->counters().publish_failed, 2u);
+  EXPECT_EQ(plain.failed(), 1u);
+}
+
 TEST(DdsConfig, EnvironmentOverrides) {
   DdsConfig c;
   setenv("TONUS_DOMAIN_ID", "17", 1);
