@@ -17,8 +17,11 @@ namespace fdds = eprosima::fastdds::dds;
 
 // Categories whose warnings are worth a line: the shared-memory transport says when it gives a
 // port up (watchdog) and regenerates it.
-bool WarningWanted(const char* category) {
-  return category != nullptr && std::strncmp(category, "RTPS_TRANSPORT_SHM", 18) == 0;
+// Not "Buffer is being invalidated, segment_size may be insufficient": every process logs it at
+// startup and during bursts (the transport recycling its own buffers), and it says nothing lost.
+bool WarningWanted(const char* category, const std::string& message) {
+  return category != nullptr && std::strncmp(category, "RTPS_TRANSPORT_SHM", 18) == 0 &&
+         message.rfind("Buffer is being invalidated", 0) != 0;
 }
 
 // One line per distinct message per 10 s at most: a stalled reader makes the transport repeat
@@ -28,7 +31,7 @@ class StderrConsumer final : public fdds::LogConsumer {
  public:
   void Consume(const fdds::Log::Entry& entry) override {
     const char* category = entry.context.category != nullptr ? entry.context.category : "?";
-    if (entry.kind == fdds::Log::Kind::Warning && !WarningWanted(category)) return;
+    if (entry.kind == fdds::Log::Kind::Warning && !WarningWanted(category, entry.message)) return;
     const char* kind = entry.kind == fdds::Log::Kind::Error     ? "error"
                        : entry.kind == fdds::Log::Kind::Warning ? "warning"
                                                                 : "info";
