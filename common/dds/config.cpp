@@ -79,6 +79,13 @@ bool DdsConfig::IsValid(std::string* why) const {
     return fail(
         "dds.shm_healthy_check_timeout_ms = " + std::to_string(shm_healthy_check_timeout_ms) +
         " must be in [0, 3600000] ms (0 = Fast DDS's default)");
+  if (shm_port_queue_capacity > 65536u)
+    return fail("dds.shm_port_queue_capacity = " + std::to_string(shm_port_queue_capacity) +
+                " must be in [0, 65536] messages (0 = the profile's)");
+  if (shm_segment_size_bytes != 0 &&
+      (shm_segment_size_bytes < 65536u || shm_segment_size_bytes > 1024u * 1024u * 1024u))
+    return fail("dds.shm_segment_size_bytes = " + std::to_string(shm_segment_size_bytes) +
+                " must be 0 (the profile's) or in [65536, 1073741824] bytes");
   if (!security_dir.empty()) {
     if (security_role.empty())
       return fail("dds.security_dir = '" + security_dir +
@@ -114,6 +121,8 @@ std::string CheckDomainIdText(const std::string& text) {
 void MakeLossless(DdsConfig* config) {
   config->lease_duration_s = kLosslessLeaseDurationS;
   config->shm_healthy_check_timeout_ms = kLosslessShmHealthyCheckMs;
+  config->shm_port_queue_capacity = kLosslessShmPortQueueCapacity;
+  config->shm_segment_size_bytes = kLosslessShmSegmentBytes;
 }
 
 void ApplyEnvironment(DdsConfig* config) {

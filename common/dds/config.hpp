@@ -37,6 +37,18 @@ inline constexpr double kLosslessLeaseDurationS = 120.0;  // s
 // monitor took nothing more after a 25 s stall). Lossless runs promise to survive a stall as
 // long as a write may block (60 s, the lossless writer profiles), so the watchdog waits longer.
 inline constexpr uint32_t kLosslessShmHealthyCheckMs = 90000;
+// Messages a shared-memory listening port queues (Fast DDS's default: 512). A port that is full
+// drops what is pushed on it, silently: the reliable protocol repairs it later (heartbeat,
+// NACK, resend), and until then every later sample of that writer waits in the reader's
+// out-of-order set, which Fast DDS 2.9 scans per message. A max-speed replay (tens of thousands of
+// samples per second) and a node releasing a held burst overflowed 512 and spent most of the run
+// on repairs (docs/benchmarks.md: 3-6x the CPU of the coactivation service). 4096 = the lossless
+// histories' depth: a port can hold every sample a writer may have in flight.
+inline constexpr uint32_t kLosslessShmPortQueueCapacity = 4096;
+// bytes. A process' segment holds the buffers of what it sent until every receiving port took
+// them: 4096 queued ~0.5 kB messages on each of a few ports do not fit the profile's 2 MB, and
+// a full segment invalidates the oldest buffers (lost, repaired later, as above).
+inline constexpr uint32_t kLosslessShmSegmentBytes = 8u * 1024u * 1024u;
 
 struct DdsConfig {
   int domain_id = 0;         // DDS domain id, 0..232 (RTPS default port mapping)
@@ -61,6 +73,10 @@ struct DdsConfig {
   // ms, shared-memory port healthy-check timeout (see kLosslessShmHealthyCheckMs); 0 = Fast
   // DDS's default (1000 ms). Applies to every shared-memory transport of the participant.
   uint32_t shm_healthy_check_timeout_ms = 0;
+  // Shared-memory port queue (messages) and segment size (bytes) of every shared-memory transport
+  // of the participant; 0 = the profile's (see kLosslessShmPortQueueCapacity).
+  uint32_t shm_port_queue_capacity = 0;
+  uint32_t shm_segment_size_bytes = 0;
   // DDS Security (docs/security.md): the directory written by deploy/security/tonus-security
   // init; empty = no security. The participant authenticates as `security_role` with the files
   // of security_dir/<role>/ (kSecurityFiles), on top of whatever profile and transport are set.
@@ -82,7 +98,8 @@ std::string MissingSecurityFile(const std::string& dir, const std::string& role)
 // (docs/dds.md, "Stalled subscribers"): the long lease, and the long shared-memory healthy check
 // (a port takes the timeout of the process that created it, and the first participant on the
 // host creates the shared discovery port: one participant with the default 1 s is enough for a
-// stalled subscriber's ports to be given up).
+// stalled subscriber's ports to be given up); and the deep shared-memory ports and large segment
+// a max-speed replay needs not to drop on the way (docs/dds.md, "Max speed").
 void MakeLossless(DdsConfig* config);
 
 // Overrides fields from the environment: TONUS_DOMAIN_ID (integer), TONUS_DDS_PROFILES (path),

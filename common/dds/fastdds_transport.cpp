@@ -379,13 +379,18 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
       t.user_transports.push_back(udp);
     }
   }
-  if (config.shm_healthy_check_timeout_ms > 0) {
+  if (config.shm_healthy_check_timeout_ms > 0 || config.shm_port_queue_capacity > 0 ||
+      config.shm_segment_size_bytes > 0) {
     // The descriptors from the XML are shared with the profile registry: replace, not modify.
     for (auto& descriptor : pqos.transport().user_transports) {
       const auto shm = std::dynamic_pointer_cast<frtps::SharedMemTransportDescriptor>(descriptor);
       if (!shm) continue;
       auto copy = std::make_shared<frtps::SharedMemTransportDescriptor>(*shm);
-      copy->healthy_check_timeout_ms(config.shm_healthy_check_timeout_ms);
+      if (config.shm_healthy_check_timeout_ms > 0)
+        copy->healthy_check_timeout_ms(config.shm_healthy_check_timeout_ms);
+      if (config.shm_port_queue_capacity > 0)
+        copy->port_queue_capacity(config.shm_port_queue_capacity);
+      if (config.shm_segment_size_bytes > 0) copy->segment_size(config.shm_segment_size_bytes);
       descriptor = copy;
     }
   }

@@ -105,6 +105,14 @@ TEST(DdsConfig, ValidatesEveryField) {
   c.shm_healthy_check_timeout_ms = 3600001;
   EXPECT_FALSE(c.IsValid(&why));
   EXPECT_NE(why.find("dds.shm_healthy_check_timeout_ms = 3600001"), std::string::npos) << why;
+  c = DdsConfig();
+  c.shm_port_queue_capacity = 65537;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("dds.shm_port_queue_capacity = 65537"), std::string::npos) << why;
+  c = DdsConfig();
+  c.shm_segment_size_bytes = 1000;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("dds.shm_segment_size_bytes = 1000"), std::string::npos) << why;
 }
 
 TEST(DdsConfig, LosslessOutlastsTheStallItPromisesToSurvive) {
@@ -116,6 +124,10 @@ TEST(DdsConfig, LosslessOutlastsTheStallItPromisesToSurvive) {
   // neither the lease nor the shared-memory watchdog may give the stalled reader up before.
   EXPECT_GT(c.lease_duration_s, 60.0);
   EXPECT_GT(c.shm_healthy_check_timeout_ms, 60000u);
+  // Max speed: a port holds as many messages as a lossless history (4096, the profile's
+  // max_samples) and the segment holds their buffers (~0.5 kB each) for a few ports at once.
+  EXPECT_GE(c.shm_port_queue_capacity, 4096u);
+  EXPECT_GE(c.shm_segment_size_bytes, 4u * 4096u * 512u);
 }
 
 TEST(DdsConfig, SecurityNeedsARoleAndNamesTheMissingFile) {
