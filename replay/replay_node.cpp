@@ -204,6 +204,7 @@ int ReplayNode::Run(service::ShutdownFlag shutdown) {
 
     ProgressBar progress(progress_enabled_);
     const int64_t start = service::SteadyNowNs();
+    start_steady_ns_ = start;
     if (config_.restamp) restamp_offset_ns_ = service::SystemNowNs() - plan_.window_start_ns();
     const double window_s = static_cast<double>(plan_.period_ns()) * 1e-9;
     uint64_t sent = 0;
@@ -308,6 +309,7 @@ ReplaySummary ReplayNode::summary() const {
   s.interrupted = interrupted_;
   s.all_acknowledged = all_acknowledged_;
   s.wall_s = wall_s_;
+  s.start_steady_ns = start_steady_ns_;
   s.recording_s = last_offset_ns_ < 0 ? 0.0 : static_cast<double>(last_offset_ns_) * 1e-9;
   s.topics = counts_;
   for (const auto& c : counts_) {
@@ -335,6 +337,7 @@ std::string SummaryToYaml(const ReplaySummary& s) {
   y << YAML::Key << "interrupted" << YAML::Value << s.interrupted;
   y << YAML::Key << "all_acknowledged" << YAML::Value << s.all_acknowledged;
   y << YAML::Key << "wall_s" << YAML::Value << s.wall_s;
+  y << YAML::Key << "start_steady_ns" << YAML::Value << s.start_steady_ns;
   y << YAML::Key << "recording_duration_s" << YAML::Value << s.recording_s;
   y << YAML::Key << "sent_total" << YAML::Value << s.sent;
   y << YAML::Key << "skipped_total" << YAML::Value << s.skipped;

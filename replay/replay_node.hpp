@@ -32,9 +32,9 @@ struct TopicCounts {
   uint64_t sent = 0;          // samples published
   std::array<uint64_t, 2> sent_by_armband{};  // EMG/IMU: published of armband 0 (upper arm)
                                               // and 1 (forearm)
-  uint64_t failed = 0;   // samples the middleware refused (not lossless: not retried)
-  uint64_t retries = 0;  // refused publishes retried (lossless: a reader stalled > 60 s)
-  int32_t matched = 0;   // matched readers at the end
+  uint64_t failed = 0;      // samples the middleware refused (not lossless: not retried)
+  uint64_t retries = 0;     // refused publishes retried (lossless: a reader stalled > 60 s)
+  int32_t matched = 0;      // matched readers at the end
   int32_t max_matched = 0;  // most matched readers seen while sending
 };
 
@@ -49,6 +49,8 @@ struct ReplaySummary {
   bool interrupted = false;      // SIGINT/SIGTERM before the end
   bool all_acknowledged = true;  // every reliable reader acknowledged everything at the end
   double wall_s = 0.0;           // s from the first sample to the last
+  int64_t start_steady_ns = 0;   // ns, steady clock (CLOCK_MONOTONIC, host-wide) when the first
+                                 // sample went out: other processes on the host time against it
   double recording_s = 0.0;      // s of recording time replayed: the last sent sample's stamp
                                  // (loop shift included) - window start
   uint64_t sent = 0;             // all topics
@@ -118,12 +120,13 @@ class ReplayNode {
   bool progress_enabled_ = false;
   std::vector<std::unique_ptr<StreamPublisher>> publishers_;  // index = stream
   std::vector<TopicCounts> counts_;
-  uint64_t next_ = 0;  // next step of the plan
+  uint64_t next_ = 0;              // next step of the plan
   int64_t restamp_offset_ns_ = 0;  // ns added to every stamp (ReplayConfig::restamp)
   int64_t loops_started_ = 0;
   bool interrupted_ = false;
   bool all_acknowledged_ = true;
   double wall_s_ = 0.0;
+  int64_t start_steady_ns_ = 0;
   int64_t last_offset_ns_ = -1;  // offset of the last sample sent
   int64_t last_warn_ns_ = 0;
 };

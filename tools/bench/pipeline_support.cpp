@@ -1,0 +1,150 @@
+#include "tools/bench/pipeline_support.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "core/layout.hpp"
+
+namespace tonus::bench {
+
+std::string ShippedBin(const std::string& name) { return core::Shipped().bin_dir + "/" + name; }
+
+std::string BundledRecording() { return core::Shipped().recordings_dir + "/session-p5p7"; }
+
+const std::vector<std::string>& Pipeline::Names() {
+  static const std::vector<std::string> names = {"calibration", "posture", "coactivation",
+                                                 "stiffness",   "damping", "retuner"};
+  return names;
+}
+
+namespace {
+bool Exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+}  // namespace
+
+Pipeline::Pipeline(const PipelineArgs& args, bool lossless, const std::string& dir) {
+  const std::string config_dir = core::Shipped().config_dir;
+  std::vector<std::string> ready_files;
+  for (const std::string& name : Names()) {
+    std::vector<std::string> argv = {ShippedBin("tonus-" + name),
+                                     "--domain",
+                                     std::to_string(args.domain),
+                                     "--participant-profile",
+                                     args.participant_profile,
+                                     "--log-level",
+                                     "warn"};
+    // calibration.yaml is the calibration itself; the service's settings have another name.
+    const std::string config =
+        config_dir + "/" + (name == "calibration" ? "calibration_service" : name) + ".yaml";
+    if (std::ifstream(config).good()) argv.insert(argv.end(), {"--config", config});
+    if (name == "calibration")
+      argv.insert(argv.end(), {"--calibration", config_dir + "/calibration.yaml"});
+    if (name == "damping") argv.insert(argv.end(), {"--table", config_dir + "/damping_table.yaml"});
+    if (lossless) {
+      argv.push_back("--lossless");
+      // The calibration has no pipeline reader; the others are wired before data flows.
+      if (name != "calibration") {
+        ready_files.push_back(dir + "/" + name + ".ready");
+        argv.insert(argv.end(), {"--ready-file", ready_files.back()});
+      }
+    }
+    processes_.emplace_back(
+        name, std::make_unique<launch::ChildProcess>(argv, dir + "/" + name + ".log"));
+    if (name == "calibration") std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  }
+  const auto check_running = [this] {
+    for (auto& [name, p] : processes_)
+      if (!p->Running())
+        throw std::runtime_error(p->CommandLine() + " exited at start:\n" + p->Log());
+  };
+  if (ready_files.empty()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  } else {
+    launch::WaitUntil(
+        [&] {
+          for (auto& [name, p] : processes_)
+            if (!p->Running()) return true;  // reported below
+          for (const auto& f : ready_files)
+            if (!Exists(f)) return false;
+          return true;
+        },
+        std::chrono::seconds(90));
+    check_running();
+    std::string waiting;
+    for (const auto& f : ready_files)
+      if (!Exists(f)) waiting += " " + f;
+    if (!waiting.empty())
+      throw std::runtime_error("services not wired within 90 s (no ready file):" + waiting);
+  }
+  check_running();
+}
+
+Pipeline::~Pipeline() {
+  // Downstream first, one at a time (docs/dds.md, "Shutdown abort").
+  for (auto it = processes_.rbegin(); it != processes_.rend(); ++it)
+    if (it->second->Running()) it->second->Stop(std::chrono::seconds(3));
+}
+
+int Pipeline::Stop(const std::string& name) {
+  for (auto& [n, p] : processes_)
+    if (n == name) return p->Stop(std::chrono::seconds(10));
+  throw std::invalid_argument("no service '" + name + "' in the benchmark's pipeline");
+}
+
+pid_t Pipeline::Pid(const std::string& name) {
+  for (auto& [n, p] : processes_)
+    if (n == name) return p->Running() ? p->pid() : -1;
+  return -1;
+}
+
+double CpuSeconds(pid_t pid) {
+  if (pid <= 0) return -1.0;
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Fields after the command (in parentheses, which may hold spaces): utime and stime are the
+  // 14th and 15th fields of the line, in clock ticks.
+  const std::size_t close = text.rfind(')');
+  if (close == std::string::npos) return -1.0;
+  std::istringstream rest(text.substr(close + 2));
+  std::string field;
+  double ticks = 0.0;
+  for (int i = 3; i <= 15 && rest >> field; ++i)
+    if (i >= 14) ticks += std::stod(field);
+  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
+}
+
+std::vector<std::string> ReplayArgs(const PipelineArgs& args) {
+  return {ShippedBin("tonus-replay"),
+          "--domain",
+          std::to_string(args.domain),
+          "--participant-profile",
+          args.participant_profile,
+          "--myo-upper",
+          args.recording + "/upper_arm",
+          "--myo-forearm",
+          args.recording + "/forearm",
+          "--robot",
+          args.recording + "/robot_state.csv",
+          "--log-level",
+          "warn"};
+}
+
+dds::DdsConfig BenchDdsConfig(const PipelineArgs& args) {
+  dds::DdsConfig config;
+  config.domain_id = args.domain;
+  config.profiles_xml = core::Shipped().profiles_xml;
+  config.participant_profile = args.participant_profile;
+  config.participant_name = "tonus_bench";
+  return config;
+}
+
+}  // namespace tonus::bench

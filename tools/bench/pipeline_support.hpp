@@ -1,0 +1,58 @@
+#pragma once
+// What the pipeline benchmarks share: the services started on a private domain from the shipped
+// binaries and configs, the replay's command line, the benchmark's own DDS configuration.
+
+#include <sys/types.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dds/config.hpp"
+#include "tools/launch/process.hpp"
+
+namespace tonus::bench {
+
+// The bundled recording (replay/data/session-p5p7, or its installed copy).
+std::string BundledRecording();
+
+struct PipelineArgs {
+  int domain = -1;  // -1: TONUS_DOMAIN_ID, else a free id leased on this host
+  std::string recording = BundledRecording();  // Myo CSV session directory
+  std::string participant_profile = "tonus_participant_shm";
+  double speed = 1.0;       // replay speed of the latency run
+  int ping_samples = 2000;  // bare DDS round trips
+};
+
+// The Tonus binaries beside this one (build/bin, or <prefix>/bin when installed).
+std::string ShippedBin(const std::string& name);
+
+// calibration, posture, coactivation, stiffness, damping, retuner.
+class Pipeline {
+ public:
+  // Starts every service. Lossless: with --lossless and --ready-file, and returns only when
+  // every wired service has matched a writer on each of its pipeline readers (docs/dds.md,
+  // "Wired before data"; 90 s at most, then throws naming the services still waiting).
+  Pipeline(const PipelineArgs& args, bool lossless, const std::string& dir);
+  // Stops what is still running, downstream first.
+  ~Pipeline();
+  // Stops one service (SIGTERM); returns its exit code. Unknown name: throws.
+  int Stop(const std::string& name);
+  // Service names, upstream first.
+  static const std::vector<std::string>& Names();
+  // Process id of a running service (-1 when it is not running).
+  pid_t Pid(const std::string& name);
+
+ private:
+  std::vector<std::pair<std::string, std::unique_ptr<launch::ChildProcess>>> processes_;
+};
+
+// s of CPU (user + system) a running process used so far; -1 when it is gone (/proc/PID/stat).
+double CpuSeconds(pid_t pid);
+
+// tonus-replay on the recording, domain and participant profile of `args`.
+std::vector<std::string> ReplayArgs(const PipelineArgs& args);
+// The benchmark's own participant (an independent subscriber).
+dds::DdsConfig BenchDdsConfig(const PipelineArgs& args);
+
+}  // namespace tonus::bench
