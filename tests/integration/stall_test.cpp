@@ -29,7 +29,11 @@ std::size_t Rows(const std::string& path) {
 TEST(StalledSubscriber, SigstopOf6And25SecondsLosesNothing) {
   PipelineOptions options;
   PipelineRun run("stall", options);
-  constexpr int kLoops = 3;  // long enough that both stalls happen while the replay runs
+  // Long enough that both stalls happen while the replay runs: at ~20x real time 3 loops could
+  // end before the second stall (the monitor's histories absorb ~2 loops during the first).
+  // 8 loops took 249 s of the 300 s ctest timeout at load average 24; 5 leave ~2 loops after
+  // the first stall.
+  constexpr int kLoops = 5;
   run.StartReplay({"--loops", std::to_string(kLoops)});
   const std::string coactivation = run.MonitorCsv("coactivation");
   for (const int stall_s : {6, 25}) {
