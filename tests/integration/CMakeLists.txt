@@ -33,9 +33,36 @@ if(TARGET tonus_idl_cyclone)
   tonus_integration_test(integration_cyclone_test cyclone_test.cpp)
   add_dependencies(integration_cyclone_test cyclone_tap)
 endif()
+
+# What a secured pipeline puts on the wire (raw capture on lo) and what a Cyclone DDS participant
+# without credentials gets from it, against the same pipeline unsecured (docs/security.md).
+add_library(tonus_wire_capture STATIC loopback_capture.cpp emg_wire_pattern.cpp)
+target_compile_options(tonus_wire_capture PRIVATE ${TONUS_WARNINGS})
+target_include_directories(tonus_wire_capture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tonus_wire_capture PUBLIC Threads::Threads)
+tonus_test(NAME integration_emg_wire_pattern_test SOURCES emg_wire_pattern_test.cpp
+  DEPS tonus_wire_capture)
+if(TARGET tonus_idl_cyclone)
+  add_executable(cyclone_intruder cyclone_intruder.c)
+  target_link_libraries(cyclone_intruder PRIVATE tonus_idl_cyclone)
+  set_target_properties(cyclone_intruder PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  tonus_integration_test(integration_security_wire_test security_wire_test.cpp)
+  target_link_libraries(integration_security_wire_test PRIVATE tonus_wire_capture)
+  add_dependencies(integration_security_wire_test cyclone_intruder)
+  # Two whole pipeline runs over UDP (plain, then secured) on a 2-core machine.
+  set_tests_properties(integration_security_wire_test PROPERTIES TIMEOUT 900)
+endif()
 tonus_integration_test(integration_failover_test failover_test.cpp)
 tonus_integration_test(integration_bad_input_test bad_input_test.cpp)
 tonus_integration_test(integration_stall_test stall_test.cpp)
 tonus_integration_test(integration_live_burst_test live_burst_test.cpp)
 target_link_libraries(integration_live_burst_test PRIVATE tonus_emg)
 tonus_integration_test(integration_security_test security_test.cpp)
+
+# The soak tool's short version (tools/soak; docs/security.md "Soak"): 2 minutes of the bundled
+# recording looped in real time through the lossless pipeline; fails when a count in differs from
+# the count out or a process does not exit 0. RSS growth is printed, not asserted.
+add_test(NAME soak_pipeline_2min
+  COMMAND $<TARGET_FILE:dds_with_domain> 1 ${PROJECT_SOURCE_DIR}/tools/soak --minutes 2
+    --warmup-s 40 --sample-s 2 --bin ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(soak_pipeline_2min PROPERTIES LABELS soak TIMEOUT 420 RUN_SERIAL TRUE)
