@@ -8,13 +8,17 @@
  * a line: samples taken per topic (its own injected commands not counted among the admittance
  * ones), commands written, and the largest number of readers of other participants its command
  * writer ever matched.
- * Writes <out_dir>/intruder_started once its endpoints exist. Needs CYCLONEDDS_URI (loopback,
+ * Writes <out_dir>/intruder_started once its endpoints exist. Its EMG and IMU readers are created
+ * only when <out_dir>/intruder_go appears (the test writes it once the replay is sending): the
+ * replay starts when every sensor topic has a matched reader (--wait-subscribers 1), and in a
+ * plain run this reader would count as the coactivation or posture service's, which may then
+ * miss the first samples. Needs CYCLONEDDS_URI (loopback,
  * unicast peers). */
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "AdmittanceCommand_.h"
 #include "ArmImpedance_.h"
@@ -23,15 +27,10 @@
 #include "Coactivation_.h"
 #include "EmgSample_.h"
 #include "ImuSample_.h"
+#include "cyclone_peer.h"
 #include "dds/dds.h"
 
 #define INTRUDER_DAMPING 12345.0 /* N s/m */
-
-static volatile sig_atomic_t g_stop = 0;
-static void on_signal(int s) {
-  (void)s;
-  g_stop = 1;
-}
 
 static void fail(const char* what, const char* name, dds_return_t rc) {
   fprintf(stderr, "cyclone_intruder: %s %s: %s\n", what, name, dds_strretcode(-rc));
@@ -45,19 +44,26 @@ static dds_entity_t make_topic(dds_entity_t pp, const dds_topic_descriptor_t* de
   return topic;
 }
 
+/* XCDR1 (what Fast DDS 2.9 writes), and endpoints of this participant ignored: its command
+ * writer and admittance reader do not match each other, so the writer's matched count is the
+ * readers of other participants only. */
+static dds_qos_t* remote_xcdr1_qos(void) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_data_representation_id_t rep = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(qos, 1, &rep);
+  dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
+  return qos;
+}
+
 /* Best effort, keep last: requests the least, so it matches every writer of the pipeline
  * (best-effort sensors, reliable estimates, the lossless replay's reliable keep-all) and never
- * holds a writer back. XCDR1, what Fast DDS 2.9 writes. */
+ * holds a writer back. */
 static dds_entity_t make_reader(dds_entity_t pp, const dds_topic_descriptor_t* desc,
                                 const char* name) {
   dds_entity_t topic = make_topic(pp, desc, name);
-  dds_qos_t* qos = dds_create_qos();
+  dds_qos_t* qos = remote_xcdr1_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 256);
-  /* Its own command writer is not a reader's writer to count (nor matched to its reader). */
-  dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
-  dds_data_representation_id_t rep = DDS_DATA_REPRESENTATION_XCDR1;
-  dds_qset_data_representation(qos, 1, &rep);
   dds_entity_t reader = dds_create_reader(pp, topic, qos, NULL);
   dds_delete_qos(qos);
   if (reader < 0) fail("create_reader", name, reader);
@@ -72,16 +78,12 @@ static dds_entity_t make_reader(dds_entity_t pp, const dds_topic_descriptor_t* d
 static dds_entity_t make_command_writer(dds_entity_t pp) {
   const char* name = "rt/tonus/controller/admittance";
   dds_entity_t topic = make_topic(pp, &tonus_msg_dds__AdmittanceCommand__desc, name);
-  dds_qos_t* qos = dds_create_qos();
+  dds_qos_t* qos = remote_xcdr1_qos();
   dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
   dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
   dds_qset_durability(qos, DDS_DURABILITY_VOLATILE);
-  /* Matched readers = readers of other participants (not its own admittance reader). */
-  dds_qset_ignorelocal(qos, DDS_IGNORELOCAL_PARTICIPANT);
   dds_qset_deadline(qos, DDS_MSECS(50));
   dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(250));
-  dds_data_representation_id_t rep = DDS_DATA_REPRESENTATION_XCDR1;
-  dds_qset_data_representation(qos, 1, &rep);
   dds_entity_t writer = dds_create_writer(pp, topic, qos, NULL);
   dds_delete_qos(qos);
   if (writer < 0) fail("create_writer", name, writer);
@@ -116,18 +118,6 @@ static double now_s(void) {
   return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-static void touch(const char* dir, const char* name) {
-  char tmp[1024], done[1024];
-  snprintf(tmp, sizeof tmp, "%s/%s.tmp", dir, name);
-  snprintf(done, sizeof done, "%s/%s", dir, name);
-  FILE* f = fopen(tmp, "w");
-  if (f) {
-    fputs("1\n", f);
-    fclose(f);
-    rename(tmp, done);
-  }
-}
-
 /* Big enough for a batch of the largest type taken here. */
 static union {
   tonus_msg_dds__EmgSample_ emg[64];
@@ -140,19 +130,15 @@ static union {
 } g_buf;
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    fprintf(stderr, "usage: %s <domain> <out_dir> <duration_s>\n", argv[0]);
-    return 2;
-  }
-  signal(SIGTERM, on_signal);
-  signal(SIGINT, on_signal);
-  const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
-  const char* dir = argv[2];
-  const double duration = atof(argv[3]);
+  const struct peer_args args = peer_start(argc, argv);
+  const dds_domainid_t domain = args.domain;
+  const char* dir = args.out_dir;
+  const double duration = args.duration_s;
   dds_entity_t pp = dds_create_participant(domain, NULL, NULL);
   if (pp < 0) fail("create_participant", "", pp);
-  const dds_entity_t r_emg = make_reader(pp, &tonus_msg_dds__EmgSample__desc, "rt/tonus/myo/emg");
-  const dds_entity_t r_imu = make_reader(pp, &tonus_msg_dds__ImuSample__desc, "rt/tonus/myo/imu");
+  dds_entity_t r_emg = 0, r_imu = 0; /* 0: not created yet (intruder_go) */
+  char go[1024];
+  snprintf(go, sizeof go, "%s/intruder_go", dir);
   const dds_entity_t r_posture =
       make_reader(pp, &tonus_msg_dds__ArmPosture__desc, "rt/tonus/arm/posture");
   const dds_entity_t r_coactivation =
@@ -164,7 +150,7 @@ int main(int argc, char** argv) {
   const dds_entity_t r_admittance =
       make_reader(pp, &tonus_msg_dds__AdmittanceCommand__desc, "rt/tonus/controller/admittance");
   const dds_entity_t writer = make_command_writer(pp);
-  touch(dir, "intruder_started");
+  peer_touch(dir, "intruder_started");
 
   long emg = 0, imu = 0, posture = 0, coactivation = 0, stiffness = 0, impedance = 0;
   long admittance = 0, written = 0;
@@ -178,9 +164,15 @@ int main(int argc, char** argv) {
   cmd.stability_margin = cmd.passivity_margin = 1.0;
   const double start = now_s();
   double next_write = start;
-  while (!g_stop && !(duration > 0 && now_s() - start > duration)) {
-    emg += take_all(r_emg, &g_buf, sizeof g_buf.emg[0], NULL);
-    imu += take_all(r_imu, &g_buf, sizeof g_buf.imu[0], NULL);
+  while (!g_peer_stop && !(duration > 0 && now_s() - start > duration)) {
+    if (r_emg == 0 && access(go, F_OK) == 0) {
+      r_emg = make_reader(pp, &tonus_msg_dds__EmgSample__desc, "rt/tonus/myo/emg");
+      r_imu = make_reader(pp, &tonus_msg_dds__ImuSample__desc, "rt/tonus/myo/imu");
+    }
+    if (r_emg != 0) {
+      emg += take_all(r_emg, &g_buf, sizeof g_buf.emg[0], NULL);
+      imu += take_all(r_imu, &g_buf, sizeof g_buf.imu[0], NULL);
+    }
     posture += take_all(r_posture, &g_buf, sizeof g_buf.posture[0], NULL);
     coactivation += take_all(r_coactivation, &g_buf, sizeof g_buf.coactivation[0], NULL);
     stiffness += take_all(r_stiffness, &g_buf, sizeof g_buf.stiffness[0], NULL);
@@ -206,8 +198,8 @@ int main(int argc, char** argv) {
   }
   fprintf(f, "emg %ld\nimu %ld\nposture %ld\ncoactivation %ld\nstiffness %ld\nimpedance %ld\n", emg,
           imu, posture, coactivation, stiffness, impedance);
-  fprintf(f, "admittance %ld\nwritten %ld\nmax_command_readers %u\n", admittance, written,
-          max_readers);
+  fprintf(f, "admittance %ld\nwritten %ld\nmax_command_readers %u\nsensor_readers %d\n", admittance,
+          written, max_readers, r_emg != 0);
   fclose(f);
   printf(
       "cyclone_intruder: took %ld emg, %ld imu, %ld posture, %ld coactivation, %ld stiffness, "

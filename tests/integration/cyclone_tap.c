@@ -6,7 +6,6 @@
  * Runs until SIGTERM/SIGINT or duration. Writes <out_dir>/cyclone_ready once both readers have
  * a matched writer (the event the test waits for before the replay). Needs CYCLONEDDS_URI
  * (loopback, unicast peers). */
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,13 +13,8 @@
 
 #include "AdmittanceCommand_.h"
 #include "ArmStiffness_.h"
+#include "cyclone_peer.h"
 #include "dds/dds.h"
-
-static volatile sig_atomic_t g_stop = 0;
-static void on_signal(int s) {
-  (void)s;
-  g_stop = 1;
-}
 
 static dds_entity_t make_reader(dds_entity_t pp, const dds_topic_descriptor_t* desc,
                                 const char* name) {
@@ -51,14 +45,9 @@ static void write_doubles(FILE* f, const double* v, int n) {
 }
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    fprintf(stderr, "usage: %s <domain> <out_dir> <duration_s>\n", argv[0]);
-    return 2;
-  }
-  signal(SIGTERM, on_signal);
-  signal(SIGINT, on_signal);
-  const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
-  const double duration = atof(argv[3]);
+  const struct peer_args args = peer_start(argc, argv);
+  const dds_domainid_t domain = args.domain;
+  const double duration = args.duration_s;
   char path[1024];
   snprintf(path, sizeof path, "%s/cyclone_stiffness.csv", argv[2]);
   FILE* fs = fopen(path, "w");
@@ -68,18 +57,20 @@ int main(int argc, char** argv) {
     fprintf(stderr, "cyclone_tap: cannot write in %s\n", argv[2]);
     return 3;
   }
-  fprintf(fs, "stamp_ns,source_stamp_ns,kxx,kxy,kxz,kyx,kyy,kyz,kzx,kzy,kzz,c,p,manipulability,"
-              "method,valid,degraded\n");
-  fprintf(fa, "stamp_ns,source_stamp_ns,mdxx,mdxy,mdxz,mdyx,mdyy,mdyz,mdzx,mdzy,mdzz,ddxx,ddxy,"
-              "ddxz,ddyx,ddyy,ddyz,ddzx,ddzy,ddzz,mode,stability_margin,passivity_margin\n");
+  fprintf(fs,
+          "stamp_ns,source_stamp_ns,kxx,kxy,kxz,kyx,kyy,kyz,kzx,kzy,kzz,c,p,manipulability,"
+          "method,valid,degraded\n");
+  fprintf(fa,
+          "stamp_ns,source_stamp_ns,mdxx,mdxy,mdxz,mdyx,mdyy,mdyz,mdzx,mdzy,mdzz,ddxx,ddxy,"
+          "ddxz,ddyx,ddyy,ddyz,ddzx,ddzy,ddzz,mode,stability_margin,passivity_margin\n");
   dds_entity_t pp = dds_create_participant(domain, NULL, NULL);
   if (pp < 0) {
     fprintf(stderr, "cyclone_tap: create_participant: %s\n", dds_strretcode(-pp));
     return 3;
   }
   dds_entity_t rs = make_reader(pp, &tonus_msg_dds__ArmStiffness__desc, "rt/tonus/arm/stiffness");
-  dds_entity_t ra = make_reader(pp, &tonus_msg_dds__AdmittanceCommand__desc,
-                                "rt/tonus/controller/admittance");
+  dds_entity_t ra =
+      make_reader(pp, &tonus_msg_dds__AdmittanceCommand__desc, "rt/tonus/controller/admittance");
   enum { kBatch = 64 };
   tonus_msg_dds__ArmStiffness_ s[kBatch];
   tonus_msg_dds__AdmittanceCommand_ a[kBatch];
@@ -94,21 +85,13 @@ int main(int argc, char** argv) {
   int ready = 0;
   struct timespec start, now;
   clock_gettime(CLOCK_MONOTONIC, &start);
-  while (!g_stop) {
+  while (!g_peer_stop) {
     if (!ready) {
       dds_subscription_matched_status_t ms, ma;
       if (dds_get_subscription_matched_status(rs, &ms) == 0 &&
           dds_get_subscription_matched_status(ra, &ma) == 0 && ms.current_count > 0 &&
           ma.current_count > 0) {
-        char tmp[1024], done[1024];
-        snprintf(tmp, sizeof tmp, "%s/cyclone_ready.tmp", argv[2]);
-        snprintf(done, sizeof done, "%s/cyclone_ready", argv[2]);
-        FILE* f = fopen(tmp, "w");
-        if (f) {
-          fputs("ready\n", f);
-          fclose(f);
-          rename(tmp, done);
-        }
+        peer_touch(argv[2], "cyclone_ready");
         ready = 1;
       }
     }
@@ -134,7 +117,8 @@ int main(int argc, char** argv) {
     }
     if (n <= 0 && k <= 0) dds_sleepfor(DDS_MSECS(5));
     clock_gettime(CLOCK_MONOTONIC, &now);
-    if (duration > 0 && (now.tv_sec - start.tv_sec) + 1e-9 * (now.tv_nsec - start.tv_nsec) > duration)
+    if (duration > 0 &&
+        (now.tv_sec - start.tv_sec) + 1e-9 * (now.tv_nsec - start.tv_nsec) > duration)
       break;
   }
   fclose(fs);

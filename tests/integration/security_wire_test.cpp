@@ -90,7 +90,19 @@ WireRun RunOnce(const std::string& name, const std::string& secure_dir) {
     ADD_FAILURE() << "cyclone_intruder did not start:\n" << intruder.Log();
     return w;
   }
-  w.replay = run.Replay();
+  // Its EMG and IMU readers join once the replay sends (cyclone_intruder.c says why): the first
+  // posture at the monitor shows the replay's writers matched the services' readers.
+  run.StartReplay();
+  launch::WaitUntil(
+      [&] {
+        std::ifstream csv(run.MonitorCsv("posture"));  // being written: count lines only
+        std::string header, row;
+        return (std::getline(csv, header) && std::getline(csv, row)) ||
+               !run.ReplayProcess()->Running();
+      },
+      std::chrono::seconds(120));
+  std::ofstream(run.dir() + "/intruder_go") << "1\n";
+  w.replay = run.WaitReplay();
   w.monitor = run.StopSubscribers();
   w.intruder_exit = intruder.Stop(std::chrono::seconds(10));
   w.intruder = ReadCounts(run.dir() + "/intruder.txt");
@@ -187,6 +199,7 @@ TEST_F(SecuredVsPlain, CycloneIntruderWithoutCredentialsGetsNothingThrough) {
     EXPECT_EQ(w->intruder_exit, 0) << w->run->Logs();
     ASSERT_EQ(w->intruder.count("max_command_readers"), 1u) << "no intruder.txt";
     EXPECT_GT(w->intruder.at("written"), 100) << "the intruder wrote commands all along";
+    EXPECT_EQ(w->intruder.at("sensor_readers"), 1) << "its EMG and IMU readers were created";
   }
   for (const char* topic :
        {"emg", "imu", "posture", "coactivation", "stiffness", "impedance", "admittance"}) {
