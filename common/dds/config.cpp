@@ -79,6 +79,18 @@ bool DdsConfig::IsValid(std::string* why) const {
     return fail(
         "dds.shm_healthy_check_timeout_ms = " + std::to_string(shm_healthy_check_timeout_ms) +
         " must be in [0, 3600000] ms (0 = Fast DDS's default)");
+  if (!discovery_server.empty()) {
+    DiscoveryServerAddress address;
+    const std::string error = ParseDiscoveryServer(discovery_server, &address);
+    if (!error.empty()) return fail("dds.discovery_server = " + error);
+    if (transport == TransportKind::kShm)
+      return fail("dds.discovery_server = '" + discovery_server +
+                  "' is set but dds.transport = shm: the server is reached over UDP (transport "
+                  "udp or both)");
+  }
+  if (discovery_server_id < 0 || discovery_server_id > 255)
+    return fail("dds.discovery_server_id = " + std::to_string(discovery_server_id) +
+                " must be in 0..255");
   if (!security_dir.empty()) {
     if (security_role.empty())
       return fail("dds.security_dir = '" + security_dir +
@@ -89,6 +101,27 @@ bool DdsConfig::IsValid(std::string* why) const {
                     "' must be a role name (a-z, 0-9, '-', '_'), e.g. posture or observer");
   }
   return true;
+}
+
+std::string ParseDiscoveryServer(const std::string& text, DiscoveryServerAddress* out) {
+  const std::string rule = "'" + text + "' must be ADDR[:PORT], ADDR an IPv4 address (e.g. " +
+                           "10.0.0.2 or 10.0.0.2:11811), PORT in 1..65535";
+  const std::size_t colon = text.find(':');
+  DiscoveryServerAddress a;
+  a.ip = text.substr(0, colon);
+  if (!IsIpv4(a.ip)) return rule;
+  if (colon != std::string::npos) {
+    const std::string port = text.substr(colon + 1);
+    char* end = nullptr;
+    errno = 0;
+    const long p = std::strtol(port.c_str(), &end, 10);
+    if (port.empty() || port.size() > 5 || errno != 0 || *end != '\0' || p < 1 || p > 65535 ||
+        port[0] == '+' || port[0] == '-' || port[0] == ' ')
+      return rule;
+    a.port = static_cast<int>(p);
+  }
+  if (out != nullptr) *out = a;
+  return "";
 }
 
 std::string MissingSecurityFile(const std::string& dir, const std::string& role) {
@@ -130,6 +163,11 @@ void ApplyEnvironment(DdsConfig* config) {
     config->security_dir = v;
   if (const char* v = std::getenv("TONUS_SECURITY_ROLE"); v != nullptr && *v != '\0')
     config->security_role = v;
+  if (const char* v = std::getenv("TONUS_DISCOVERY_SERVER"); v != nullptr && *v != '\0') {
+    const std::string error = ParseDiscoveryServer(v, nullptr);
+    if (!error.empty()) throw std::invalid_argument("TONUS_DISCOVERY_SERVER = " + error);
+    config->discovery_server = v;
+  }
 }
 
 }  // namespace tonus::dds

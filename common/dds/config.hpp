@@ -66,9 +66,25 @@ struct DdsConfig {
   // of security_dir/<role>/ (kSecurityFiles), on top of whatever profile and transport are set.
   std::string security_dir;
   std::string security_role;  // e.g. "posture", "replay", "observer"; needed with security_dir
+  // Fast DDS Discovery Server (docs/deployment-hosts.md): "ADDR[:PORT]" of the server this
+  // participant discovers through as a CLIENT (IPv4 address; port default
+  // kDefaultDiscoveryServerPort); "" = simple discovery (multicast). Needs UDP: transport udp,
+  // both or a profile with UDP (shm alone cannot reach the server).
+  std::string discovery_server;
+  int discovery_server_id = 0;  // the server's -i of `fastdds discovery`: its GUID prefix, 0..255
 
   bool IsValid(std::string* why) const;
 };
+
+inline constexpr int kDefaultDiscoveryServerPort = 11811;  // UDP, Fast DDS's default
+
+struct DiscoveryServerAddress {
+  std::string ip;  // dotted IPv4
+  int port = kDefaultDiscoveryServerPort;
+};
+// Parses "ADDR[:PORT]" (ADDR a dotted IPv4 address, PORT 1..65535). Returns "" and fills *out,
+// or the error naming the text ("'10.0.0.300' must be ADDR[:PORT], ...").
+std::string ParseDiscoveryServer(const std::string& text, DiscoveryServerAddress* out);
 
 // The files every secured participant reads from security_dir/<role>/.
 inline constexpr const char* kSecurityFiles[] = {"identity_ca.pem", "cert.pem",
@@ -87,7 +103,8 @@ void MakeLossless(DdsConfig* config);
 
 // Overrides fields from the environment: TONUS_DOMAIN_ID (integer), TONUS_DDS_PROFILES (path),
 // TONUS_DDS_TRANSPORT (profile|shm|udp|both), TONUS_SECURITY_DIR and TONUS_SECURITY_ROLE
-// (security_dir / security_role; empty = keep). Throws std::invalid_argument on a malformed value.
+// (security_dir / security_role; empty = keep), TONUS_DISCOVERY_SERVER (discovery_server,
+// ADDR[:PORT]; empty = keep). Throws std::invalid_argument on a malformed value.
 void ApplyEnvironment(DdsConfig* config);
 
 }  // namespace tonus::dds

@@ -1,7 +1,9 @@
 #include "dds/fastdds_transport.hpp"
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 
 #include <atomic>
 #include <cstdio>
@@ -106,6 +108,28 @@ void ApplySecurity(const DdsConfig& config, fdds::DomainParticipantQos* pqos) {
   set(acl + "governance", uri("governance.p7s"));
   set(acl + "permissions", uri("permissions.p7s"));
   set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
+// Discovery Server client (docs/deployment-hosts.md): the participant announces itself to, and
+// learns its peers from, one server at config.discovery_server instead of multicasting. The
+// server's GUID prefix is the one `fastdds discovery -i ID` gives server ID.
+void ApplyDiscoveryServer(const DdsConfig& config, fdds::DomainParticipantQos* pqos) {
+  DiscoveryServerAddress address;
+  const std::string error = ParseDiscoveryServer(config.discovery_server, &address);
+  if (!error.empty()) throw std::runtime_error("DDS: discovery server " + error);
+  frtps::RemoteServerAttributes server;
+  if (!frtps::get_server_client_default_guidPrefix(config.discovery_server_id, server.guidPrefix))
+    throw std::runtime_error("DDS: no default GUID prefix for discovery server id " +
+                             std::to_string(config.discovery_server_id));
+  eprosima::fastrtps::rtps::Locator_t locator;
+  locator.kind = LOCATOR_KIND_UDPv4;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, address.ip);
+  locator.port = static_cast<uint32_t>(address.port);
+  server.metatrafficUnicastLocatorList.push_back(locator);
+  auto& discovery = pqos->wire_protocol().builtin.discovery_config;
+  discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+  discovery.m_DiscoveryServers.clear();
+  discovery.m_DiscoveryServers.push_back(server);
 }
 
 }  // namespace
@@ -397,12 +421,16 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
     pqos.flow_controllers().push_back(fc);
   }
   if (!config.security_dir.empty()) ApplySecurity(config, &pqos);
+  if (!config.discovery_server.empty()) ApplyDiscoveryServer(config, &pqos);
   impl_->participant = factory->create_participant(config.domain_id, pqos);
   if (impl_->participant == nullptr)
     throw std::runtime_error(
         "DDS: cannot create a participant on domain " + std::to_string(config.domain_id) +
         " with profile '" + config.participant_profile + "' (transport " +
         ToString(config.transport) + ")" +
+        (config.discovery_server.empty()
+             ? std::string()
+             : " as a client of the discovery server " + config.discovery_server) +
         (config.security_dir.empty()
              ? std::string()
              : " secured as role '" + config.security_role + "' from '" + config.security_dir +

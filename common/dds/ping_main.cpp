@@ -52,6 +52,16 @@ int main(int argc, char** argv) {
                  "participant profile (transport): tonus_participant_shm, "
                  "tonus_participant_udp_localhost, ...");
   app.add_option("--transport", transport, "override: profile, shm, udp, both");
+  app.add_option("--discovery-server", o.dds.discovery_server,
+                 "discover the peer through the Fast DDS Discovery Server at ADDR[:PORT] "
+                 "(transport udp unless --transport says both)")
+      ->type_name("ADDR[:PORT]")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            const std::string error = tonus::dds::ParseDiscoveryServer(text, nullptr);
+            return error.empty() ? error : "--discovery-server " + error;
+          },
+          "ADDR[:PORT]"));
   app.add_option("--profile", o.profile, "QoS profile of the ping/pong topics");
   app.add_option("--samples", o.samples, "measured round trips");
   app.add_option("--warmup", o.warmup, "discarded round trips first");
@@ -74,6 +84,8 @@ int main(int argc, char** argv) {
       }
     }
     o.dds.transport = tonus::dds::ParseTransportKind(transport);
+    if (!o.dds.discovery_server.empty() && o.dds.transport == tonus::dds::TransportKind::kProfile)
+      o.dds.transport = tonus::dds::TransportKind::kUdp;  // the server is reached over UDP
     if (role == "pong") {
       std::signal(SIGTERM, OnSignal);
       std::signal(SIGINT, OnSignal);

@@ -107,6 +107,52 @@ TEST(DdsConfig, ValidatesEveryField) {
   EXPECT_NE(why.find("dds.shm_healthy_check_timeout_ms = 3600001"), std::string::npos) << why;
 }
 
+TEST(DdsConfig, DiscoveryServerIsAnIpv4AddressWithAnOptionalPort) {
+  DiscoveryServerAddress a;
+  EXPECT_EQ(ParseDiscoveryServer("10.9.0.2", &a), "");
+  EXPECT_EQ(a.ip, "10.9.0.2");
+  EXPECT_EQ(a.port, kDefaultDiscoveryServerPort);
+  EXPECT_EQ(ParseDiscoveryServer("10.9.0.2:7412", &a), "");
+  EXPECT_EQ(a.ip, "10.9.0.2");
+  EXPECT_EQ(a.port, 7412);
+  for (const char* bad : {"", "10.9.0", "10.9.0.256", "host.example", "10.9.0.2:", "10.9.0.2:0",
+                          "10.9.0.2:65536", "10.9.0.2:+5", "10.9.0.2:12x", ":11811"}) {
+    const std::string error = ParseDiscoveryServer(bad, &a);
+    EXPECT_NE(error.find(std::string("'") + bad + "'"), std::string::npos) << bad << ": " << error;
+  }
+  DdsConfig c;
+  std::string why;
+  c.discovery_server = "10.9.0.2:99999";
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("dds.discovery_server = '10.9.0.2:99999'"), std::string::npos) << why;
+  c.discovery_server = "10.9.0.2:11811";
+  c.transport = TransportKind::kShm;  // shared memory never reaches the server
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("transport = shm"), std::string::npos) << why;
+  c.transport = TransportKind::kUdp;
+  EXPECT_TRUE(c.IsValid(&why)) << why;
+  c.discovery_server_id = 256;
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("dds.discovery_server_id = 256"), std::string::npos) << why;
+}
+
+TEST(DdsConfig, DiscoveryServerFromTheEnvironmentIsChecked) {
+  DdsConfig c;
+  ::setenv("TONUS_DISCOVERY_SERVER", "10.9.0.2:7412", 1);
+  ApplyEnvironment(&c);
+  EXPECT_EQ(c.discovery_server, "10.9.0.2:7412");
+  ::setenv("TONUS_DISCOVERY_SERVER", "10.9.0.2:x", 1);
+  try {
+    ApplyEnvironment(&c);
+    ADD_FAILURE() << "a malformed TONUS_DISCOVERY_SERVER was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("TONUS_DISCOVERY_SERVER = '10.9.0.2:x'"),
+              std::string::npos)
+        << e.what();
+  }
+  ::unsetenv("TONUS_DISCOVERY_SERVER");
+}
+
 TEST(DdsConfig, LosslessOutlastsTheStallItPromisesToSurvive) {
   DdsConfig c;
   MakeLossless(&c);

@@ -56,10 +56,14 @@ dds::DdsConfig ServiceContext::MakeDdsConfig() const {
   dds::ApplyEnvironment(&config);  // TONUS_SECURITY_DIR too (systemd: deploy/systemd/tonus.env)
   if (!flags_.secure_dir.empty()) config.security_dir = flags_.secure_dir;
   if (!flags_.role.empty()) config.security_role = flags_.role;
+  if (!flags_.discovery_server.empty()) config.discovery_server = flags_.discovery_server;
   if (flags_.domain_id >= 0) config.domain_id = flags_.domain_id;
   if (!flags_.profiles_xml.empty()) config.profiles_xml = flags_.profiles_xml;
   if (!flags_.participant_profile.empty()) config.participant_profile = flags_.participant_profile;
   if (flags_.transport != "profile") config.transport = dds::ParseTransportKind(flags_.transport);
+  // The server is reached over UDP: the default shared-memory profile could never reach it.
+  if (!config.discovery_server.empty() && config.transport == dds::TransportKind::kProfile)
+    config.transport = dds::TransportKind::kUdp;
   // Lossless: a subscriber stalled for seconds must hold the writers back, not be dropped when
   // the 3 s discovery lease of the profiles expires, nor have its shared-memory ports given up
   // by Fast DDS's 1 s watchdog (docs/dds.md, "Stalled subscribers").
@@ -73,6 +77,9 @@ std::unique_ptr<dds::Transport> ServiceContext::MakeTransport() const {
   const dds::DdsConfig config = MakeDdsConfig();
   spdlog::info("dds: domain {} participant profile '{}' from {}", config.domain_id,
                config.participant_profile, config.profiles_xml);
+  if (!config.discovery_server.empty())
+    spdlog::info("dds: discovery through the server at {} (client, server id {})",
+                 config.discovery_server, config.discovery_server_id);
   if (!config.security_dir.empty())
     spdlog::info("dds: secured as role '{}' ({}/{}/)", config.security_role, config.security_dir,
                  config.security_role);
@@ -175,6 +182,18 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
                  "security role whose files --secure reads (default: " + name +
                      "; e.g. observer for a read-only monitor)")
       ->type_name("ROLE");
+  app.add_option("--discovery-server", flags.discovery_server,
+                 "discover peers through the Fast DDS Discovery Server at ADDR[:PORT] (IPv4, "
+                 "port default 11811; `fastdds discovery -i 0 -l ADDR -p PORT`) instead of "
+                 "multicast; the transport is then udp unless --transport says both (overrides "
+                 "TONUS_DISCOVERY_SERVER; default: simple discovery)")
+      ->type_name("ADDR[:PORT]")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            const std::string error = dds::ParseDiscoveryServer(text, nullptr);
+            return error.empty() ? error : "--discovery-server " + error;
+          },
+          "ADDR[:PORT]"));
   if (add_flags) add_flags(app);
   try {
     app.parse(argc, argv);

@@ -61,6 +61,9 @@ struct ServiceFlags {
                            // inputs); only nodes that report node counts write it
   std::string secure_dir;  // --secure: DDS Security files (tonus-security init); "" = off
   std::string role;        // --role: whose files in secure_dir (default: the service's name)
+  // --discovery-server ADDR[:PORT]: a client of that Fast DDS Discovery Server (overrides
+  // TONUS_DISCOVERY_SERVER); "" = keep
+  std::string discovery_server;
 };
 
 class ServiceContext {
