@@ -416,6 +416,7 @@ Retuner::Retuner(const RetunerConfig& config) : config_(config) {
   std::string why;
   if (!config_.IsValid(&why)) throw std::runtime_error("invalid retuner config: " + why);
   conservative_ = ConservativeSet(config_);
+  checked_stability_ = config_.stability;
   design_config_ = config_;
   design_config_.stability.delay_margin_factor *= 1.0 + config_.design_margin_headroom;
   target_ = conservative_;
@@ -437,12 +438,12 @@ Retuner::Retuner(const RetunerConfig& config) : config_(config) {
 
 StabilityReport Retuner::Check(const ParamSet& set) const {
   if (checked_valid_ && set.m == checked_set_.m && set.d == checked_set_.d) return checked_report_;
-  checked_report_ = CheckStability(set.m, set.d, k_d_, ref_full_, config_.stability);
+  checked_report_ = CheckStability(set.m, set.d, k_d_, ref_full_, checked_stability_);
   // Must also hold for the arm as stiff as the floor where the calibration cannot see, and for
   // the arm as stiff as it can become within the estimate's lag. The worst report is kept.
   auto also = [&](const ArmImpedance& arm) {
     if (!checked_report_.ok) return;
-    const StabilityReport r = CheckStability(set.m, set.d, k_d_, arm, config_.stability);
+    const StabilityReport r = CheckStability(set.m, set.d, k_d_, arm, checked_stability_);
     if (!r.ok || r.delay_margin_s < checked_report_.delay_margin_s) checked_report_ = r;
   };
   if (config_.unmeasured_stiffness_floor > 0.0) also(ref_floored_);
@@ -450,6 +451,15 @@ StabilityReport Retuner::Check(const ParamSet& set) const {
   checked_set_ = set;
   checked_valid_ = true;
   return checked_report_;
+}
+
+void Retuner::SetLinkDelay(double link_delay_s) {
+  const double link = std::isfinite(link_delay_s) && link_delay_s > 0.0 ? link_delay_s : 0.0;
+  const double t = config_.stability.loop_delay_s + link;
+  if (t == checked_stability_.loop_delay_s) return;
+  checked_stability_.loop_delay_s = t;
+  design_config_.stability.loop_delay_s = t;
+  checked_valid_ = false;  // the cached report was for the previous delay
 }
 
 ArmImpedance ReachableArm(const RetunerConfig& c, const ArmImpedance& arm) {

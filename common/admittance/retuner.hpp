@@ -194,12 +194,19 @@ class Retuner {
   // unmeasured_stiffness_floor > 0, the same arm stiffened to the floor along z, and, with
   // k_h_rate_max * estimate_lag_s > 0, the floored arm grown by what it can stiffen in the lag.
   StabilityReport CheckSet(const ParamSet& set) const { return Check(set); }
+  // The measured link delay (s, >= 0; LinkDelayEstimator): every check from now on uses
+  // T = config().stability.loop_delay_s (the robot's own delay, as configured) + link_delay_s.
+  // The next estimate's law designs for it too. Never throws; a non-finite or negative value
+  // counts as 0.
+  void SetLinkDelay(double link_delay_s);
+  double loop_delay_s() const { return checked_stability_.loop_delay_s; }  // s, T in use
 
  private:
   void AcceptEstimate(const ArmImpedance& est);
   StabilityReport Check(const ParamSet& set) const;
 
   RetunerConfig config_;
+  StabilityConfig checked_stability_;  // config_.stability with the measured link delay added
   ParamSet conservative_;
   ParamSet target_;
   bool target_feasible_ = true;

@@ -9,6 +9,16 @@ robot_state_max_age_s: 0.1  # s, robot/state older than this is logged (monitori
 # posture.yaml's and stiffness.yaml's. The command is also published in the robot base frame
 # (m_d_robot, d_d_robot, k_d_robot = R' A R; docs/admittance.md "Frames").
 robot_base_to_shoulder_rotation: [0, 0, 0, 1]
+# The measured link delay (docs/deployment-hosts.md): robot/state's age at arrival (system clock
+# minus its stamp; hosts clock-synchronised) is added to retuner.stability.loop_delay_s by every
+# stability check. The largest usable age of the last window counts; ages beyond max_plausible_s
+# (recorded stamps, an unsynchronised clock) are ignored, and then the configured delay alone is used.
+link_delay:
+  enabled: true             # false: the configured loop delay only
+  window_s: 1.0             # s, window of the largest age
+  max_plausible_s: 0.2      # s, an older robot state is not a link delay
+  clock_tolerance_s: 0.002  # s, ages down to -2 ms (clock offset) count as 0
+  resolution_s: 0.0005      # s, the delay moves in 0.5 ms steps (each step re-runs the check)
 retuner:
   # --- bounds of the published set (eigenvalues of the 3x3 matrices) ---
   d_min:                  10.0     # N s/m, least robot damping (relaxed arm: easy guiding)

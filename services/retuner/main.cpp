@@ -65,14 +65,20 @@ int main(int argc, char** argv) {
         reader.Integer("publish_every", &config.publish_every);
         reader.Number("robot_state_max_age_s", &config.robot_state_max_age_s);
         reader.Numbers("robot_base_to_shoulder_rotation", &config.robot_base_to_shoulder_rotation);
+        reader.Bool("link_delay.enabled", &config.link_delay.enabled);
+        reader.Number("link_delay.window_s", &config.link_delay.window_s);
+        reader.Number("link_delay.max_plausible_s", &config.link_delay.max_plausible_s);
+        reader.Number("link_delay.clock_tolerance_s", &config.link_delay.clock_tolerance_s);
+        reader.Number("link_delay.resolution_s", &config.link_delay.resolution_s);
         ReadRetunerConfig(reader, &config.retuner);
         reader.Finish();
         reader.Validate(config);
         auto transport = ctx.MakeTransport();
         retuner_service::RetunerNode node(config, *transport, ctx.Endpoint<msg::ArmImpedance>());
-        spdlog::info("retuner: {} Hz steps, command every {} steps, loop delay {} s",
+        spdlog::info("retuner: {} Hz steps, command every {} steps, loop delay {} s{}",
                      config.servo_rate_hz, config.publish_every,
-                     config.retuner.stability.loop_delay_s);
+                     config.retuner.stability.loop_delay_s,
+                     config.link_delay.enabled ? " + the measured robot/state link delay" : "");
         return node.Run(ctx.shutdown(), &ctx.node_counts());
       });
 }

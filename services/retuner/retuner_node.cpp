@@ -23,6 +23,8 @@ bool RetunerNodeConfig::IsValid(std::string* why) const {
     m << "publish_every = " << publish_every << " must be in [1, 1000] steps";
   else if (!(std::isfinite(robot_state_max_age_s) && robot_state_max_age_s > 0))
     m << "robot_state_max_age_s = " << robot_state_max_age_s << " must be > 0";
+  else if (!link_delay.IsValid(&inner))
+    m << inner;
   else if (const double n = Eigen::Vector4d(robot_base_to_shoulder_rotation.data()).norm();
            !(std::abs(n - 1.0) <= 1e-6))
     m << "robot_base_to_shoulder_rotation norm = " << n << " must be 1 (within 1e-6)";
@@ -51,7 +53,10 @@ void Put(const Eigen::Matrix3d& a, std::array<double, 9>* out) {
 
 RetunerNode::RetunerNode(const RetunerNodeConfig& config, dds::Transport& transport,
                          const dds::EndpointOptions& endpoint)
-    : config_(config), transport_(transport), retuner_(config.retuner) {
+    : config_(config),
+      transport_(transport),
+      retuner_(config.retuner),
+      link_delay_(config.link_delay) {
   std::string why;
   if (!config_.IsValid(&why)) throw std::invalid_argument(why);
   impedance_sub_ = transport.CreateSubscriber<msg::ArmImpedance>(endpoint);
@@ -132,7 +137,12 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
     publisher_lost_ = false;
   }
   msg::RobotState rs;
+  bool robot_taken = false;
+  int64_t system_now_ns = 0;
   while (robot_sub_->Take(&rs)) {
+    if (!robot_taken) system_now_ns = service::SystemNowNs();  // one clock read per step
+    robot_taken = true;
+    link_delay_.Add(now_ns, static_cast<double>(system_now_ns - rs.stamp_ns) * 1e-9);
     ++counters_.robot_states;
     last_robot_arrival_ns_ = now_ns;
     robot_seen_ = true;
@@ -149,6 +159,8 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
   // at the servo rate: the steps in between repeat the last checked choice and are never
   // published, so no published set is unchecked.
   const bool publish_now = since_publish_ + 1 >= config_.publish_every || !published_once_;
+  counters_.link_delay_s = link_delay_.DelayS(now_ns);
+  retuner_.SetLinkDelay(counters_.link_delay_s);
   last_cmd_ = retuner_.Step(now_ns, estimate, link(), publish_now);
   ++counters_.steps;
   if (last_cmd_.stability_checked) ++counters_.checked_steps;

@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "admittance/link_delay.hpp"
 #include "admittance/retuner.hpp"
 #include "dds/transport.hpp"
 #include "messages/messages.hpp"
@@ -24,6 +25,9 @@ struct RetunerNodeConfig {
   double servo_rate_hz = 1000.0;       // Hz, Step() rate (the passivity condition uses its period)
   int publish_every = 10;              // steps per published command (1 kHz / 10 = 100 Hz)
   double robot_state_max_age_s = 0.1;  // s, robot/state older than this is logged as stale
+  // The robot state's age at arrival (system clock - its stamp) is the measured link delay the
+  // stability check adds to retuner.stability.loop_delay_s (admittance/link_delay.hpp).
+  admittance::LinkDelayConfig link_delay;
   // Rotation robot base -> arm base (shoulder) frame, quaternion (x, y, z, w), v_shoulder =
   // R v_robot: the same value as posture.yaml / stiffness.yaml. The command is published in
   // both frames (m_d_robot, d_d_robot, k_d_robot = R' A R).
@@ -40,6 +44,7 @@ struct RetunerNodeCounters {
   uint64_t deadline_events = 0;
   uint64_t lost_events = 0;  // liveliness lost / unmatched events that set kPublisherLost
   uint64_t robot_states = 0;
+  double link_delay_s = 0.0;        // s, the measured link delay the last step's check added
   uint64_t overruns = 0;            // steps more than 5 periods late (timer reset)
   uint64_t checked_steps = 0;       // retuner steps that ran the exact check (the published ones)
   uint64_t unstable_steps = 0;      // checked retuner steps with stability_ok = false
@@ -98,6 +103,7 @@ class RetunerNode {
   RetunerNodeConfig config_;
   dds::Transport& transport_;
   admittance::Retuner retuner_;
+  admittance::LinkDelayEstimator link_delay_;
   std::unique_ptr<dds::Subscriber<msg::ArmImpedance>> impedance_sub_;
   std::unique_ptr<dds::Subscriber<msg::RobotState>> robot_sub_;
   std::unique_ptr<dds::Publisher<msg::AdmittanceCommand>> publisher_;

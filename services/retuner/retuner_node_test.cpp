@@ -283,3 +283,38 @@ TEST(RetunerNodeConfig, IsValidNamesTheField) {
 
 }  // namespace
 }  // namespace tonus::retuner_service
+
+namespace tonus::retuner_service {
+namespace {
+
+// The robot state's age at arrival (system clock - stamp) is the link delay the check adds: a
+// state stamped 6 ms ago makes the startup command's margin the one for 30 + 6 ms; a replay's
+// recorded stamps (years old) are not a delay.
+TEST(RetunerNode, RobotStateAgeIsTheMeasuredLinkDelayOfTheCheck) {
+  Harness h;
+  auto robot = h.transport.CreatePublisher<msg::RobotState>();
+  h.RunMs(20, false);
+  const double configured = h.config.retuner.stability.loop_delay_s;
+  const double margin0 = h.last().stability_margin;
+  EXPECT_EQ(h.node->counters().link_delay_s, 0.0);
+  msg::RobotState recorded;
+  recorded.stamp_ns = 1'700'000'000'000'000'000;  // a recording's stamp (November 2023)
+  robot->Publish(recorded);
+  h.RunMs(20, false);
+  EXPECT_EQ(h.node->counters().link_delay_s, 0.0) << "a recorded stamp is not a link delay";
+  EXPECT_EQ(h.last().stability_margin, margin0);
+  msg::RobotState live;
+  live.stamp_ns = service::SystemNowNs() - 6 * kMs;
+  robot->Publish(live);
+  h.RunMs(20, false);
+  const double link = h.node->counters().link_delay_s;
+  EXPECT_GE(link, 0.006);
+  EXPECT_LT(link, 0.1) << "6 ms plus this test's scheduling";
+  // Same set, same T*: margin + factor scales with 1/T.
+  const double factor = h.config.retuner.stability.delay_margin_factor;
+  EXPECT_NEAR((margin0 + factor) / (h.last().stability_margin + factor),
+              (configured + link) / configured, 1e-9);
+}
+
+}  // namespace
+}  // namespace tonus::retuner_service
