@@ -39,3 +39,7 @@ tonus_integration_test(integration_stall_test stall_test.cpp)
 tonus_integration_test(integration_live_burst_test live_burst_test.cpp)
 target_link_libraries(integration_live_burst_test PRIVATE tonus_emg)
 tonus_integration_test(integration_security_test security_test.cpp)
+# Three hosts as network namespaces (needs root: skips otherwise), tonus-linkimpair between them.
+tonus_integration_test(integration_multihost_test multihost_test.cpp)
+add_dependencies(integration_multihost_test tonus-linkimpair tonus-dds-ping)
+set_tests_properties(integration_multihost_test PROPERTIES TIMEOUT 600)

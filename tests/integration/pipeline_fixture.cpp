@@ -1,6 +1,8 @@
 #include "pipeline_fixture.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -43,8 +45,56 @@ std::vector<std::string> CommonArgs(const PipelineOptions& options) {
                                    "info"};
   if (options.lossless) args.push_back("--lossless");
   if (!options.secure_dir.empty()) args.insert(args.end(), {"--secure", options.secure_dir});
+  if (!options.transport.empty()) args.insert(args.end(), {"--transport", options.transport});
+  if (!options.discovery_server.empty())
+    args.insert(args.end(), {"--discovery-server", options.discovery_server});
   return args;
 }
+
+std::vector<std::string> InNetns(const std::string& netns, std::vector<std::string> argv) {
+  if (netns.empty()) return argv;
+  std::string ip = "/usr/sbin/ip";  // iproute2; /sbin/ip on systems without a merged /usr
+  for (const char* candidate : {"/usr/sbin/ip", "/sbin/ip", "/usr/bin/ip", "/bin/ip"})
+    if (Exists(candidate)) {
+      ip = candidate;
+      break;
+    }
+  argv.insert(argv.begin(), {ip, "netns", "exec", netns});
+  return argv;
+}
+
+namespace {
+std::string NetnsOf(const PipelineOptions& options, const std::string& who) {
+  const auto it = options.netns.find(who);
+  return it == options.netns.end() ? "" : it->second;
+}
+
+// Runs `make` on a thread that first enters the network namespace `netns` (ip netns add NAME:
+// /var/run/netns/NAME): the sockets Fast DDS opens while creating the participant, and the
+// threads it starts then, belong to that namespace.
+template <class Make>
+void InNetnsThread(const std::string& netns, Make make) {
+  std::string error;
+  std::thread thread([&] {
+    try {
+      if (!netns.empty()) {
+        const std::string path = "/var/run/netns/" + netns;
+        const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+        if (fd < 0 || ::setns(fd, CLONE_NEWNET) != 0) {
+          if (fd >= 0) ::close(fd);
+          throw std::runtime_error("cannot enter network namespace " + path);
+        }
+        ::close(fd);
+      }
+      make();
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+  });
+  thread.join();
+  if (!error.empty()) throw std::runtime_error(error);
+}
+}  // namespace
 
 namespace {
 // The services that write --ready-file (deploy/scripts/tonus-pipeline's wired_services).
@@ -59,6 +109,7 @@ std::vector<std::string> PipelineRun::ServiceArgs(const std::string& name) const
   const std::string deploy = std::string(TONUS_SOURCE_DIR) + "/deploy/config/";
   std::vector<std::string> argv = {launch::Bin("tonus-" + name)};
   for (const auto& a : CommonArgs(options_)) argv.push_back(a);
+  argv = InNetns(NetnsOf(options_, name), argv);
   // calibration.yaml is the calibration itself; the service's own settings have another name.
   const std::string config =
       deploy + (name == "calibration" ? "calibration_service" : name) + ".yaml";
@@ -108,14 +159,20 @@ PipelineRun::PipelineRun(const std::string& name, const PipelineOptions& options
     dds_config.security_dir = options_.secure_dir;
     dds_config.security_role = "monitor";  // reads the status topic like the monitor
   }
-  status_transport_ = std::make_unique<dds::FastDdsTransport>(dds_config);
-  dds::EndpointOptions status;
-  status.queue_capacity = 8192;
-  status_sub_ = status_transport_->CreateSubscriber<msg::ProcessStatus>(status);
+  if (!options_.transport.empty())
+    dds_config.transport = dds::ParseTransportKind(options_.transport);
+  dds_config.discovery_server = options_.discovery_server;
+  InNetnsThread(options_.status_netns, [&] {
+    status_transport_ = std::make_unique<dds::FastDdsTransport>(dds_config);
+    dds::EndpointOptions status;
+    status.queue_capacity = 8192;
+    status_sub_ = status_transport_->CreateSubscriber<msg::ProcessStatus>(status);
+  });
   for (const auto& s : options_.services) StartService(s);
   std::vector<std::string> monitor = {launch::Bin("tonus-monitor"), "--output", dir_ + "/monitor",
                                       "--ready-file", dir_ + "/monitor_ready"};
   for (const auto& a : CommonArgs(options_)) monitor.push_back(a);
+  monitor = InNetns(NetnsOf(options_, "monitor"), monitor);
   monitor_ = std::make_unique<launch::ChildProcess>(monitor, dir_ + "/monitor.log");
   if (options_.with_cyclone)
     cyclone_ = std::make_unique<launch::ChildProcess>(
@@ -180,6 +237,7 @@ void PipelineRun::StartReplay(const std::vector<std::string>& extra_args) {
   else
     argv.insert(argv.end(), {"--max-speed"});
   for (const auto& a : extra_args) argv.push_back(a);
+  argv = InNetns(NetnsOf(options_, "replay"), argv);
   replay_ = std::make_unique<launch::ChildProcess>(argv, dir_ + "/replay.log");
 }
 

@@ -31,6 +31,13 @@ struct PipelineOptions {
   // DDS Security: a `tonus-security init` directory; every process (and the test's own status
   // subscriber, as role monitor) runs with --secure DIR in its own role. "" = unsecured.
   std::string secure_dir;
+  // Several hosts (multihost_test.cpp): the network namespace each process runs in ("replay",
+  // "monitor" or a service name; missing = the test's own), and where the test's own status
+  // subscriber is created ("" = the test's namespace).
+  std::map<std::string, std::string> netns;
+  std::string status_netns;
+  std::string transport;         // --transport of every process ("" = the profile's)
+  std::string discovery_server;  // --discovery-server ADDR[:PORT] of every process ("" = none)
 };
 
 class PipelineRun {
@@ -90,5 +97,8 @@ class PipelineRun {
 };
 
 std::vector<std::string> CommonArgs(const PipelineOptions& options);
+// argv run in the network namespace `netns` (`ip netns exec NETNS ...`: the pid stays the
+// program's), unchanged when netns is "".
+std::vector<std::string> InNetns(const std::string& netns, std::vector<std::string> argv);
 
 }  // namespace tonus::testing
