@@ -67,3 +67,7 @@ add_test(NAME soak_pipeline_2min
   COMMAND $<TARGET_FILE:dds_with_domain> 1 ${PROJECT_SOURCE_DIR}/tools/soak --minutes 2
     --warmup-s 40 --sample-s 2 --bin ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(soak_pipeline_2min PROPERTIES LABELS soak TIMEOUT 420 RUN_SERIAL TRUE)
+# Three hosts as network namespaces (needs root: skips otherwise), tonus-linkimpair between them.
+tonus_integration_test(integration_multihost_test multihost_test.cpp)
+add_dependencies(integration_multihost_test tonus-linkimpair tonus-dds-ping)
+set_tests_properties(integration_multihost_test PROPERTIES TIMEOUT 600)
