@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstring>
 #include <fastdds/dds/core/policy/QosPolicies.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -25,6 +26,7 @@
 #include <mutex>
 #include <set>
 #include <stdexcept>
+#include <typeinfo>
 
 #include "AdmittanceCommand_PubSubTypes.h"
 #include "ArmImpedance_PubSubTypes.h"
@@ -132,9 +134,16 @@ struct FastDdsTransport::Impl {
   fdds::Topic* GetTopic(const std::string& name, const fdds::TypeSupport& type) {
     std::lock_guard<std::mutex> lock(mutex);
     const std::string type_name = type.get_type_name();
-    if (participant->find_type(type_name).empty() &&
-        type.register_type(participant) != ReturnCode_t::RETCODE_OK)
-      throw std::runtime_error("DDS: cannot register type '" + type_name + "'");
+    const fdds::TypeSupport registered = participant->find_type(type_name);
+    if (registered.empty()) {
+      if (type.register_type(participant) != ReturnCode_t::RETCODE_OK)
+        throw std::runtime_error("DDS: cannot register type '" + type_name + "'");
+    } else if (typeid(*registered.get()) != typeid(*type.get())) {
+      // A raw (bytes-only) and a typed support of one name would decode each other's samples.
+      throw std::runtime_error("DDS: type '" + type_name +
+                               "' is already registered with another type support in this "
+                               "participant (raw and typed endpoints need two transports)");
+    }
     auto it = topics.find(name);
     if (it != topics.end()) {
       if (it->second->get_type_name() != type_name)
@@ -340,7 +349,131 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
   bool overflowing_ = false;  // listener thread only: one kQueueOverflow event per burst
 };
 
+// Bytes-only type support: keeps the serialized payload (encapsulation header included) as it
+// came, for bridges that forward it (dds/raw_subscriber.hpp). Registered under the topic's
+// own type name so it matches the typed writers of other participants.
+struct RawBytes {
+  uint32_t size = 0;
+  std::array<uint8_t, RawSample::kCapacity> bytes{};
+};
+
+class RawPubSubType final : public fdds::TopicDataType {
+ public:
+  explicit RawPubSubType(const std::string& name) {
+    setName(name.c_str());
+    m_typeSize = static_cast<uint32_t>(RawSample::kCapacity);
+    m_isGetKeyDefined = false;
+    auto_fill_type_object(false);
+    auto_fill_type_information(false);
+  }
+  bool serialize(void* data, eprosima::fastrtps::rtps::SerializedPayload_t* payload) override {
+    const auto* raw = static_cast<const RawBytes*>(data);
+    if (raw->size > payload->max_size || raw->size < 4) return false;
+    std::memcpy(payload->data, raw->bytes.data(), raw->size);
+    payload->length = raw->size;
+    payload->encapsulation = raw->bytes[1] == 0x01 ? CDR_LE : CDR_BE;
+    return true;
+  }
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    auto* raw = static_cast<RawBytes*>(data);
+    if (payload->length > raw->bytes.size()) {
+      raw->size = 0;  // the listener counts it as oversize
+      return true;
+    }
+    std::memcpy(raw->bytes.data(), payload->data, payload->length);
+    raw->size = payload->length;
+    return true;
+  }
+  std::function<uint32_t()> getSerializedSizeProvider(void* data) override {
+    const auto* raw = static_cast<const RawBytes*>(data);
+    return [raw] { return raw->size; };
+  }
+  void* createData() override { return new RawBytes(); }
+  void deleteData(void* data) override { delete static_cast<RawBytes*>(data); }
+  bool getKey(void*, eprosima::fastrtps::rtps::InstanceHandle_t*, bool) override { return false; }
+};
+
+class FastRawSubscriber final : public RawSubscriber, private fdds::DataReaderListener {
+ public:
+  FastRawSubscriber(std::shared_ptr<FastDdsTransport::Impl> impl, const RawEndpointOptions& o,
+                    std::shared_ptr<RawQueue> queue)
+      : RawSubscriber(o.topic),
+        impl_(std::move(impl)),
+        queue_(std::move(queue)),
+        stream_(o.stream) {
+    if (!queue_) throw std::runtime_error("DDS raw reader on '" + o.topic + "': no queue");
+    if (o.wait_for_writer) {
+      awaiting_ = true;
+      impl_->state->readers_awaiting_writer.fetch_add(1);
+    }
+    fdds::TypeSupport type(new RawPubSubType(o.dds_type));
+    fdds::Topic* topic = impl_->GetTopic(o.topic, type);
+    fdds::DataReaderQos qos;
+    if (impl_->subscriber->get_datareader_qos_from_profile(o.profile, qos) !=
+        ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("DDS: no data_reader profile '" + o.profile + "' in '" +
+                               impl_->config.profiles_xml + "' (raw reader of '" + o.topic + "')");
+    reader_ = impl_->subscriber->create_datareader(topic, qos, this, fdds::StatusMask::all());
+    if (reader_ == nullptr)
+      throw std::runtime_error("DDS: cannot create a raw reader on '" + o.topic + "' (type '" +
+                               o.dds_type + "', profile '" + o.profile + "')" +
+                               NotPermittedHint(*impl_, "subscribe"));
+  }
+  ~FastRawSubscriber() override {
+    impl_->subscriber->delete_datareader(reader_);
+    if (awaiting_.exchange(false)) impl_->state->readers_awaiting_writer.fetch_sub(1);
+  }
+
+ private:
+  // Middleware thread: copy every available sample into the queue; never blocks beyond the
+  // queue's lock, never throws.
+  void on_data_available(fdds::DataReader* reader) override {
+    try {
+      fdds::SampleInfo info;
+      while (reader->take_next_sample(&raw_, &info) == ReturnCode_t::RETCODE_OK) {
+        if (!info.valid_data) continue;
+        if (raw_.size == 0) {
+          oversize_++;
+          continue;
+        }
+        sample_.stream = stream_;
+        sample_.size = raw_.size;
+        sample_.arrival_steady_ns = SteadyNowNs();
+        sample_.arrival_system_ns = SystemNowNs();
+        std::memcpy(sample_.bytes.data(), raw_.bytes.data(), raw_.size);
+        received_++;
+        impl_->state->received.fetch_add(1, std::memory_order_relaxed);
+        if (!queue_->Push(sample_)) {
+          dropped_++;
+          impl_->state->dropped.fetch_add(1, std::memory_order_relaxed);
+        }
+      }
+    } catch (...) {
+      impl_->state->listener_errors.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  void on_subscription_matched(fdds::DataReader*,
+                               const fdds::SubscriptionMatchedStatus& s) override {
+    matched_.store(s.current_count);
+    if (s.current_count > 0 && awaiting_.exchange(false))
+      impl_->state->readers_awaiting_writer.fetch_sub(1);
+  }
+
+  std::shared_ptr<FastDdsTransport::Impl> impl_;
+  std::shared_ptr<RawQueue> queue_;
+  std::atomic<bool> awaiting_{false};  // counted in readers_awaiting_writer
+  fdds::DataReader* reader_ = nullptr;
+  uint32_t stream_;
+  RawBytes raw_;  // listener thread only (one listener thread per reader)
+  RawSample sample_;
+};
+
 }  // namespace
+
+std::unique_ptr<RawSubscriber> FastDdsTransport::CreateRawSubscriber(
+    const RawEndpointOptions& options, std::shared_ptr<RawQueue> queue) {
+  return std::make_unique<FastRawSubscriber>(impl_, options, std::move(queue));
+}
 
 FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_shared<Impl>()) {
   std::string why;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "dds/config.hpp"
+#include "dds/raw_subscriber.hpp"
 #include "dds/transport.hpp"
 
 namespace tonus::dds {
@@ -21,6 +22,12 @@ class FastDdsTransport final : public Transport {
   ~FastDdsTransport() override;
 
   const DdsConfig& config() const;
+
+  // A raw reader (dds/raw_subscriber.hpp) of options.topic whose samples go to `queue` (shared
+  // by any number of raw readers). Throws naming topic, type and profile. Not for a type this
+  // transport already has typed endpoints of (see raw_subscriber.hpp).
+  std::unique_ptr<RawSubscriber> CreateRawSubscriber(const RawEndpointOptions& options,
+                                                     std::shared_ptr<RawQueue> queue);
 
   struct Impl;
 
