@@ -6,6 +6,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "services/common/calibration_arm.hpp"
+
 namespace tonus::damping_service {
 
 bool DampingNodeConfig::IsValid(std::string* why) const {
@@ -68,14 +70,7 @@ std::size_t DampingNode::ProcessPending() {
   if (calibration_sub_) {
     msg::Calibration c;
     while (calibration_sub_->Take(&c)) {
-      arm::ArmParameters a = arm_;
-      a.upper_arm_length = c.upper_arm_length;
-      a.forearm_length = c.forearm_length;
-      a.hand_length = c.hand_length;
-      a.upper_arm_mass = c.upper_arm_mass;
-      a.upper_arm_com = c.upper_arm_com;
-      a.forearm_mass = c.forearm_mass;
-      a.forearm_com = c.forearm_com;
+      const arm::ArmParameters a = service::ArmOfCalibration(arm_, c);
       std::string why;
       if (a.IsValid(&why)) {
         arm_ = a;
