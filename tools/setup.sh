@@ -9,7 +9,11 @@ jobs="${TONUS_JOBS:-$(nproc)}"
 packages=(build-essential cmake pkg-config libeigen3-dev libceres-dev libspdlog-dev
   libyaml-cpp-dev libcli11-dev libfastrtps-dev fastddsgen libgtest-dev libgmock-dev
   libbenchmark-dev libsqlite3-dev liborocos-kdl-dev cyclonedds-dev cyclonedds-tools gnuplot-nox
-  python3 git dpkg-dev util-linux)
+  python3 git dpkg-dev util-linux libboost1.74-dev nlohmann-json3-dev)
+# Test-only packages (tools/test.sh passes the dashboard test's browser, and Node where none is
+# installed) in TONUS_EXTRA_PACKAGES, space-separated.
+read -r -a extra <<<"${TONUS_EXTRA_PACKAGES:-}"
+packages+=("${extra[@]}")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -2,6 +2,7 @@
 #   P/bin/                     the binaries, tonus-pipeline and tonus-security
 #   P/share/tonus/data/        thesis tables, assumed trial positions, myo-readings (MIT, LICENSE)
 #   P/share/tonus/recordings/  the bundled session (session-p5p7)
+#   P/share/tonus/foxglove/    the Foxglove layout of tonus-viz (tonus-layout.json)
 #   P/etc/tonus/               service configs, calibration.yaml, damping_table.yaml,
 #                              tonus_profiles.xml, tonus.env, <service>.args (systemd) --
 #                              /etc/tonus when P is /usr (decided at install time, see below)
@@ -26,6 +27,7 @@ install(PROGRAMS deploy/scripts/tonus-pipeline deploy/security/tonus-security
 install(DIRECTORY deploy/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/tonus/data)
 install(DIRECTORY replay/data/session-p5p7 DESTINATION ${CMAKE_INSTALL_DATADIR}/tonus/recordings)
 install(FILES replay/data/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/tonus/recordings)
+install(FILES deploy/foxglove/tonus-layout.json DESTINATION ${CMAKE_INSTALL_DATADIR}/tonus/foxglove)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 
