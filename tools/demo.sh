@@ -2,7 +2,11 @@
 # The main job: installs what is missing, builds, starts every Tonus service, replays the
 # bundled recording (two Myo armbands + robot state) through them in real time, prints a summary
 # of the estimates that an independent DDS subscriber received, plots them, and stops.
-#   TONUS_DOMAIN_ID (default 17), TONUS_OUT (default out/demo), TONUS_SPEED (default 1: real time)
+# While it runs, tonus-viz serves the live view (Foxglove: ws://HOST:8765, browser:
+# http://HOST:8080/; docs/viz.md).
+#   TONUS_DOMAIN_ID (default 17), TONUS_OUT (default out/demo), TONUS_SPEED (default 1: real time),
+#   TONUS_VIZ_PORT (default 8765), TONUS_VIZ_HTTP_PORT (default 8080), TONUS_VIZ_HOLD (s to keep
+#   the live view up after the replay, default 0)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/tools/setup.sh"
@@ -18,6 +22,7 @@ pipeline=("$root/deploy/scripts/tonus-pipeline")
 common=(--domain "$domain" --run-dir "$run_dir")
 
 cleanup() {
+  [[ -n "${viz_pid:-}" ]] && kill "$viz_pid" 2>/dev/null || true
   "${pipeline[@]}" stop "${common[@]}" >/dev/null 2>&1 || true
   [[ -n "${monitor_pid:-}" ]] && kill "$monitor_pid" 2>/dev/null || true
 }
@@ -36,11 +41,35 @@ for _ in $(seq 1200); do
   sleep 0.05
 done
 [[ -f "$out/monitor_ready" ]] || { echo "demo: the monitor matched no writers in 60 s" >&2; exit 1; }
+# The live view: every topic over the Foxglove WebSocket protocol and the dashboard page. A busy
+# port (another demo on this host) costs the live view only, not the run.
+viz_port="${TONUS_VIZ_PORT:-8765}"
+viz_http_port="${TONUS_VIZ_HTTP_PORT:-8080}"
+"$bin/tonus-viz" --domain "$domain" --port "$viz_port" --http-port "$viz_http_port" \
+  --ports-file "$out/viz.ports" --log-level warn 2>"$out/viz.log" &
+viz_pid=$!
+for _ in $(seq 600); do
+  [[ -f "$out/viz.ports" ]] && break
+  kill -0 "$viz_pid" 2>/dev/null || break
+  sleep 0.05
+done
+if [[ -f "$out/viz.ports" ]]; then
+  host=$(hostname -f 2>/dev/null || hostname)
+  echo "== live view: open http://$host:$viz_http_port/ in a browser, or in Foxglove: Open connection -> Foxglove WebSocket -> ws://$host:$viz_port (layout: deploy/foxglove/tonus-layout.json)"
+else
+  echo "demo: tonus-viz did not start (no live view; the run goes on):" >&2
+  cat "$out/viz.log" >&2
+  viz_pid=""
+fi
 echo "== replaying $recording at speed $speed"
 "$bin/tonus-replay" --domain "$domain" --myo-upper "$recording/upper_arm" \
   --myo-forearm "$recording/forearm" --robot "$recording/robot_state.csv" --speed "$speed" \
   --wait-subscribers 1 --wait-timeout 60 --summary "$out/replay_summary.yaml" --log-level warn
 sleep 2  # the last estimates reach the subscriber (they are 10-20 ms behind the replay)
+if [[ -n "${viz_pid:-}" && "${TONUS_VIZ_HOLD:-0}" != 0 ]]; then
+  echo "== the live view stays up for ${TONUS_VIZ_HOLD} s"
+  sleep "$TONUS_VIZ_HOLD"
+fi
 kill -INT "$monitor_pid"
 wait "$monitor_pid"  # exit 1 (and the script stops) when the monitor received nothing
 monitor_pid=""
@@ -66,6 +95,11 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) if ($i == "mode") c = i; next }
   END { if (n) printf "== admittance commands: %d, fallback %d (%.1f %%), mode changes %d\n", n, f, 100 * f / n, s }' \
   "$out/monitor/admittance.csv"
 "${pipeline[@]}" status "${common[@]}" || true
+if [[ -n "${viz_pid:-}" ]]; then
+  kill -INT "$viz_pid" 2>/dev/null || true
+  wait "$viz_pid" || echo "demo: tonus-viz exited non-zero (see $out/viz.log)" >&2
+  viz_pid=""
+fi
 "${pipeline[@]}" stop "${common[@]}"
 echo "== what a DDS subscriber received"
 cat "$out/summary.txt"
