@@ -174,6 +174,25 @@ std::string NotPermittedHint(const FastDdsTransport::Impl& impl, const char* wha
          "/permissions.xml; tonus-security roles lists every role's topics)";
 }
 
+// A reader of topic `name` (type support `type`) with the data_reader profile `profile`, every
+// status to `listener`. Throws naming topic, type and profile.
+fdds::DataReader* CreateReader(FastDdsTransport::Impl& impl, const std::string& name,
+                               const fdds::TypeSupport& type, const std::string& profile,
+                               fdds::DataReaderListener* listener) {
+  fdds::Topic* topic = impl.GetTopic(name, type);
+  fdds::DataReaderQos qos;
+  if (impl.subscriber->get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK)
+    throw std::runtime_error("DDS: no data_reader profile '" + profile + "' in '" +
+                             impl.config.profiles_xml + "' (topic '" + name + "')");
+  fdds::DataReader* reader =
+      impl.subscriber->create_datareader(topic, qos, listener, fdds::StatusMask::all());
+  if (reader == nullptr)
+    throw std::runtime_error("DDS: cannot create a reader on '" + name + "' (type '" +
+                             type.get_type_name() + "') with profile '" + profile + "'" +
+                             NotPermittedHint(impl, "subscribe"));
+  return reader;
+}
+
 template <class Msg>
 class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListener {
   using D = typename DdsTypeOf<Msg>::type;
@@ -255,17 +274,9 @@ class FastSubscriber final : public Subscriber<Msg>, private fdds::DataReaderLis
       : Subscriber<Msg>(o.topic, o.profile, o.queue_capacity, o.overflow, impl->state, o.counted),
         impl_(std::move(impl)),
         overflow_(o.overflow) {
-    fdds::TypeSupport type(new typename PubSubTypeOf<Msg>::type());
-    fdds::Topic* topic = impl_->GetTopic(o.topic, type);
-    fdds::DataReaderQos qos;
-    if (impl_->subscriber->get_datareader_qos_from_profile(o.profile, qos) !=
-        ReturnCode_t::RETCODE_OK)
-      throw std::runtime_error("DDS: no data_reader profile '" + o.profile + "' in '" +
-                               impl_->config.profiles_xml + "' (topic '" + o.topic + "')");
-    reader_ = impl_->subscriber->create_datareader(topic, qos, this, fdds::StatusMask::all());
-    if (reader_ == nullptr)
-      throw std::runtime_error("DDS: cannot create a reader on '" + o.topic + "' with profile '" +
-                               o.profile + "'" + NotPermittedHint(*impl_, "subscribe"));
+    reader_ =
+        CreateReader(*impl_, o.topic, fdds::TypeSupport(new typename PubSubTypeOf<Msg>::type()),
+                     o.profile, this);
   }
   ~FastSubscriber() override { impl_->subscriber->delete_datareader(reader_); }
 
@@ -406,18 +417,8 @@ class FastRawSubscriber final : public RawSubscriber, private fdds::DataReaderLi
       awaiting_ = true;
       impl_->state->readers_awaiting_writer.fetch_add(1);
     }
-    fdds::TypeSupport type(new RawPubSubType(o.dds_type));
-    fdds::Topic* topic = impl_->GetTopic(o.topic, type);
-    fdds::DataReaderQos qos;
-    if (impl_->subscriber->get_datareader_qos_from_profile(o.profile, qos) !=
-        ReturnCode_t::RETCODE_OK)
-      throw std::runtime_error("DDS: no data_reader profile '" + o.profile + "' in '" +
-                               impl_->config.profiles_xml + "' (raw reader of '" + o.topic + "')");
-    reader_ = impl_->subscriber->create_datareader(topic, qos, this, fdds::StatusMask::all());
-    if (reader_ == nullptr)
-      throw std::runtime_error("DDS: cannot create a raw reader on '" + o.topic + "' (type '" +
-                               o.dds_type + "', profile '" + o.profile + "')" +
-                               NotPermittedHint(*impl_, "subscribe"));
+    reader_ = CreateReader(*impl_, o.topic, fdds::TypeSupport(new RawPubSubType(o.dds_type)),
+                           o.profile, this);
   }
   ~FastRawSubscriber() override {
     impl_->subscriber->delete_datareader(reader_);
