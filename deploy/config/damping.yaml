@@ -1,6 +1,11 @@
 # tonus-damping (services/damping, docs/services-control.md). Every field optional: these are the
 # defaults. Units in the comments.
 
+# replay: a stiffness waits until posture and coactivation have passed its stamp (deterministic) |
+# live: published at once with its posture and the newest coactivation, within
+# max_coactivation_age_s either way (docs/services-control.md "Replay and live mode"). --mode
+# overrides it.
+mode: replay
 # Damping table (spec §2.8, docs/identification.md). "" = deploy/config/damping_table.yaml of the
 # source tree; --table FILE overrides this.
 table: ""
@@ -24,7 +29,8 @@ pairing:
   # stamp and the newest coactivation at or before it (its level, hysteresis upstream), once both
   # streams have reached the stamp, or after max_hold_s of stiffness sensor time.
   max_hold_s: 0.2               # s
-  max_coactivation_age_s: 0.1   # s, an older paired coactivation makes the impedance invalid
+  max_coactivation_age_s: 0.1   # s, an older paired coactivation (live: older or newer) makes the
+                                # impedance invalid
   pending_capacity: 64          # stiffness messages held at most
   posture_ring: 1024            # postures kept (20 s at 50 Hz: in a lossless replay the
                                 # stiffness stream can lag the postures by the MVC phase, ~5 s)

@@ -6,6 +6,12 @@
 # a new subject by `tonus subject init`, docs/subject.md), the one the stiffness service uses.
 # An old arm: block here must equal the calibration's (checked at start, warned as redundant).
 
+# replay: each upper-arm sample waits for the forearm sample and robot state of its stamp
+# (deterministic: the same output at any replay speed) | live: paired at once with the newest
+# forearm sample and the robot pose interpolated at its stamp (else the newest), ages bounded
+# below and flagged (docs/services-sensing.md "Replay and live mode"). --mode overrides it.
+mode: replay
+
 # posture::PostureConfig (common/posture/config.hpp, docs/posture.md).
 posture:
   # rad, q1..q7 held during the hold calibration: q_init (upper arm along +x, elbow 90 deg,
@@ -64,3 +70,6 @@ pairing:
                    # state of its stamp (cross-topic delivery skew: up to ~0.3 s measured in
                    # as-fast-as-possible replay); a robot stream further behind counts as
                    # silent. Costs latency only while a stream lags or has just stopped; <= 1.2.
+  live_max_robot_age_s: 0.05  # s, mode live: an older robot pose (the newest, when the stream has
+                              # not reached the upper stamp) is stale: wrist held at the reference,
+                              # flagged stale_robot_state (5 periods of 100 Hz; <= 1)

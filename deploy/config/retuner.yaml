@@ -4,6 +4,12 @@
 servo_rate_hz: 1000.0       # Hz, Retuner::Step rate: the passivity condition is per step (1 kHz)
 publish_every: 10           # steps per controller/admittance sample: 100 Hz; the robot interpolates
                             # linearly between samples (see docs/services-control.md)
+# replay: a command every publish_every steps only | live: the loop also wakes on each arrival and
+# publishes a step that took a new impedance at once (at most live_max_publish_hz), besides every
+# publish_every-th step; the same exact check on every published set (docs/services-control.md
+# "Replay and live mode"). --mode overrides it.
+mode: replay
+live_max_publish_hz: 250.0  # Hz, live mode: most commands per second for new impedances (<= servo)
 robot_state_max_age_s: 0.1  # s, robot/state older than this is logged (monitoring only)
 # Robot base -> arm base (shoulder) rotation (x, y, z, w), v_shoulder = R v_robot. Must equal
 # posture.yaml's and stiffness.yaml's. The command is also published in the robot base frame

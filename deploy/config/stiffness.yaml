@@ -1,6 +1,10 @@
 # tonus-stiffness (services/stiffness, docs/services-control.md). Every field optional: these are
 # the defaults. Units in the comments.
 
+# replay: a posture waits until the coactivation stream has passed its stamp (deterministic) |
+# live: estimated at once with the newest coactivation, within max_coactivation_age_s either way
+# (docs/services-control.md "Replay and live mode"). --mode overrides it.
+mode: replay
 # Estimator: proposed (eq. 3.12, spec §2.6) or previous (eqs. 4.19-4.21, spec §2.7, for comparison;
 # it uses the COC index of the coactivation message).
 method: proposed
@@ -25,7 +29,8 @@ pairing:
   # published once the coactivation stream has reached its stamp (then the choice is final and
   # does not depend on topic interleaving), or after max_hold_s of posture sensor time.
   max_hold_s: 0.2               # s, 10 posture periods at 50 Hz; bounds the added latency
-  max_coactivation_age_s: 0.1   # s, an older paired coactivation makes the estimate invalid
+  max_coactivation_age_s: 0.1   # s, an older paired coactivation (live: older or newer) makes the
+                                # estimate invalid
   pending_capacity: 64          # postures held at most (50 Hz x 0.2 s = 10; room for bursts)
   coactivation_ring: 4096       # coactivation samples kept (20 s at 200 Hz: in a lossless replay
                                 # ~5 s of them arrive at once after the MVC phase, ahead of postures)

@@ -91,6 +91,10 @@ std::size_t DampingNode::ProcessPending() {
   coactivation_sub_->Drain([this](const msg::Coactivation& c) { coactivations_.Insert(c); });
   const auto on_stiffness = [this](const msg::ArmStiffness& s) {
     ++counters_.stiffness;
+    if (config_.mode == service::PairingMode::kLive) {  // never held: the newest inputs now
+      Emit(s);
+      return;
+    }
     if (counters_.stiffness == 1 || s.stamp_ns > newest_stiffness_stamp_)
       newest_stiffness_stamp_ = s.stamp_ns;
     if (pending_.size() == pending_.capacity()) {
@@ -149,9 +153,11 @@ void DampingNode::Emit(const msg::ArmStiffness& s) {
     p = postures_.LatestAtOrBefore(s.stamp_ns);
     ++counters_.no_posture;
   }
-  const msg::Coactivation* c = coactivations_.LatestAtOrBefore(s.stamp_ns);
+  const bool live = config_.mode == service::PairingMode::kLive;
+  const msg::Coactivation* c = service::Paired(coactivations_, s.stamp_ns, live);
   const bool level_ok =
-      c != nullptr && c->valid && s.stamp_ns - c->stamp_ns <= ToNs(config_.max_coactivation_age_s);
+      c != nullptr && c->valid &&
+      service::PairedAgeWithin(s.stamp_ns, c->stamp_ns, ToNs(config_.max_coactivation_age_s), live);
   bool lookup_ok = false;
   if (p != nullptr && level_ok) {
     out.level = c->level;

@@ -3,7 +3,10 @@
 // lengths) -> arm/impedance (spec §2.8). D_H from the damping table (damping::DampingLookup) at
 // the hand position (forward kinematics of the posture, palm centre) or joint vector, for the
 // co-activation level of the coactivation message (hysteresis is upstream); M_H constant from
-// the table; K = the stiffness. Pairing by sensor time, see docs/services-control.md.
+// the table; K = the stiffness. Pairing by sensor time, see docs/services-control.md (mode:
+// replay, the default). mode: live: each stiffness is published as it is taken, with the posture
+// of its stamp (else the newest older) and the newest coactivation (|stamp difference| bounded
+// by max_coactivation_age_s).
 
 #include <cstdint>
 #include <memory>
@@ -14,12 +17,14 @@
 #include "damping/table.hpp"
 #include "dds/transport.hpp"
 #include "messages/messages.hpp"
+#include "services/common/pairing_mode.hpp"
 #include "services/common/service.hpp"
 #include "services/stiffness/stamp_ring.hpp"
 
 namespace tonus::damping_service {
 
 struct DampingNodeConfig {
+  service::PairingMode mode = service::PairingMode::kReplay;  // mode: replay | live (above)
   damping::LookupOptions lookup;  // space (hand|joint), k, power, radius: see damping/table.hpp
   // Arm for the forward kinematics of the hand position [m]; replaced by the lengths of the
   // `calibration` topic when arm_from_calibration (the stiffness used the same arm).
@@ -28,7 +33,7 @@ struct DampingNodeConfig {
   // Pairing (as in the stiffness service): a stiffness waits at most this long (sensor time)
   // for the posture and coactivation streams to pass its stamp.
   double max_hold_s = 0.2;
-  double max_coactivation_age_s = 0.1;  // s, older paired coactivation -> impedance invalid
+  double max_coactivation_age_s = 0.1;  // s, older (live: farther) paired coactivation -> invalid
   int pending_capacity = 64;
   int posture_ring = 1024;       // 50 Hz: 20 s (a lossless replay can run postures ~5 s ahead)
   int coactivation_ring = 4096;  // 200 Hz: 20 s (the post-MVC burst of a lossless replay)

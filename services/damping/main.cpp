@@ -4,12 +4,13 @@
 
 #include "config/yaml_config.hpp"
 #include "damping/table.hpp"
+#include "services/common/pairing_mode.hpp"
 #include "services/common/service.hpp"
 #include "services/damping/damping_node.hpp"
 
 int main(int argc, char** argv) {
   using namespace tonus;
-  std::string table_path;
+  std::string table_path, mode;
   return service::RunService(
       argc, argv, "damping",
       "Arm impedance (M_H, D_H from the damping table, K_H from the stiffness) (spec 2.8).",
@@ -18,10 +19,12 @@ int main(int argc, char** argv) {
                        "damping table YAML (default: config 'table', else " + service::ConfigDir() +
                            "/damping_table.yaml)")
             ->check(CLI::ExistingFile);
+        service::AddModeFlag(app, &mode);
       },
       [&](const service::ServiceContext& ctx) {
         damping_service::DampingNodeConfig config;
         auto reader = ctx.OpenConfig();
+        config.mode = service::ReadPairingMode(reader, mode);
         std::string config_table;
         reader.String("table", &config_table);
         std::string space = config.lookup.space == damping::LookupSpace::kJoint ? "joint" : "hand";
@@ -47,6 +50,7 @@ int main(int argc, char** argv) {
         damping::DampingTable table = damping::ReadDampingTable(table_path);
         spdlog::info("damping table {} ({} entries, source: {})", table_path, table.entries.size(),
                      table.metadata["source"]);
+        spdlog::info("damping: mode {}", service::ToString(config.mode));
         auto transport = ctx.MakeTransport();
         damping_service::DampingNode node(config, std::move(table), *transport,
                                           ctx.Endpoint<msg::ArmImpedance>());

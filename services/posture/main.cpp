@@ -6,11 +6,12 @@
 #include "calibration/calibration_file.hpp"
 #include "config/yaml_config.hpp"
 #include "core/layout.hpp"
+#include "services/common/pairing_mode.hpp"
 #include "services/common/service.hpp"
 #include "services/posture/posture_node.hpp"
 
 int main(int argc, char** argv) {
-  std::string calibration_path;
+  std::string calibration_path, mode;
   return tonus::service::RunService(
       argc, argv, "posture",
       "Arm posture q1..q7, triangle (r, l, alpha), elbow and wrist from the two armbands' "
@@ -20,10 +21,11 @@ int main(int argc, char** argv) {
                        "calibration YAML whose arm: the posture uses (one source of truth with "
                        "the stiffness service; default: the shipped calibration.yaml)")
             ->check(CLI::ExistingFile);
+        tonus::service::AddModeFlag(app, &mode);
       },
       [&](const tonus::service::ServiceContext& ctx) {
         auto reader = ctx.OpenConfig();
-        auto config = tonus::posture_service::ReadConfig(reader);
+        auto config = tonus::posture_service::ReadConfig(reader, mode);
         // The posture's segment lengths must be the calibration's (the stiffness service uses
         // those): a posture computed for another arm gives another person's elbow and wrist.
         const std::string path = calibration_path.empty()
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
         spdlog::info("posture: arm from {}: upper arm {:.4f} m, forearm {:.4f} m, palm {:.4f} m",
                      path, config.arm.upper_arm_length, config.arm.forearm_length,
                      config.arm.hand_length);
+        spdlog::info("posture: mode {}", tonus::service::ToString(config.mode));
         auto transport = ctx.MakeTransport();
         tonus::posture_service::PostureNode node(config, *transport,
                                                  ctx.Endpoint<tonus::msg::ImuSample>(1024));

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/quaternion.hpp"
+#include "services/posture/live_pairing.hpp"
 
 namespace tonus::posture_service {
 namespace {
@@ -152,9 +153,21 @@ bool PostureNodeConfig::IsValid(std::string* why) const {
   else if (!std::isfinite(max_wait_s) || max_wait_s < 0.0 || max_wait_s > 1.2)
     // The queues hold 64 upper samples and 96 forearm samples (1.3 s, 1.9 s at 50 Hz).
     s << "pairing.max_wait_s = " << max_wait_s << " s must be in [0, 1.2]";
+  else if (!(std::isfinite(live_max_robot_age_s) && live_max_robot_age_s > 0.0 &&
+             live_max_robot_age_s <= 1.0))
+    // The robot ring keeps 2 s at 1 kHz; older than 1 s is no pose of this moment anyway.
+    s << "pairing.live_max_robot_age_s = " << live_max_robot_age_s << " s must be in (0, 1]";
   else
     return true;
   return Fail(why, s.str());
+}
+
+posture::PostureConfig EstimatorConfig(const PostureNodeConfig& config) {
+  posture::PostureConfig c = config.estimator;
+  if (config.mode == service::PairingMode::kLive)
+    c.max_robot_age_ns = std::min(
+        c.max_robot_age_ns, static_cast<int64_t>(std::llround(config.live_max_robot_age_s * 1e9)));
+  return c;
 }
 
 msg::ArmPosture ToMessage(const posture::PostureResult& result, const msg::ImuSample& upper) {
@@ -174,11 +187,11 @@ msg::ArmPosture ToMessage(const posture::PostureResult& result, const msg::ImuSa
 
 PostureNode::PostureNode(const PostureNodeConfig& config, dds::Transport& transport,
                          const dds::EndpointOptions& endpoint)
-    : config_(config), transport_(transport), estimator_(config.arm, config.estimator) {
+    : config_(config), transport_(transport), estimator_(config.arm, EstimatorConfig(config)) {
   std::string why;
   if (!config_.IsValid(&why)) throw std::invalid_argument("posture: " + why);
   backpressure_ = endpoint.overflow == dds::Overflow::kBackpressure;
-  hold_back_ = backpressure_;
+  hold_back_ = backpressure_ && !live();  // live mode never holds a stream back
   imu_sub_ = transport_.CreateSubscriber<msg::ImuSample>(endpoint);
   robot_sub_ = transport_.CreateSubscriber<msg::RobotState>(endpoint);
   publisher_ = transport_.CreatePublisher<msg::ArmPosture>(endpoint);
@@ -535,7 +548,7 @@ void PostureNode::Estimate(const msg::ImuSample& upper) {
   // Newest forearm sample / robot state stamped <= t, else the oldest kept (all are newer).
   posture::ArmbandSample f;
   f.stamp_ns = kNoSampleStampNs;
-  if (forearm_.count > 0) {
+  if (forearm_.count > 0 && !live()) {
     f = forearm_.At(0);
     for (std::size_t i = forearm_.count; i-- > 0;)
       if (forearm_.At(i).stamp_ns <= t) {
@@ -544,7 +557,13 @@ void PostureNode::Estimate(const msg::ImuSample& upper) {
       }
   }
   const posture::RobotPose* robot = nullptr;
-  if (robot_.count > 0) {
+  posture::RobotPose live_robot;
+  if (live()) {
+    // Live: the newest of each stream, the robot pose interpolated at t where it can be (ages
+    // bounded by the estimator: live_pairing.hpp).
+    if (forearm_.count > 0) f = forearm_.At(forearm_.count - 1);
+    if (LiveRobotPose(robot_, t, &live_robot)) robot = &live_robot;
+  } else if (robot_.count > 0) {
     robot = &robot_.At(0);
     for (std::size_t i = robot_.count; i-- > 0;)
       if (robot_.At(i).stamp_ns <= t) {
@@ -592,7 +611,11 @@ void PostureNode::OnImu(const msg::ImuSample& s) {
     FeedHold(&upper_hold_, s);
     FeedCheck(&upper_check_, upper_hold_, s);
     TryCalibrate();
-    if (pending_.full()) {  // 16 waiting: the oldest goes with what there is
+    if (live()) {  // never waits: paired with what there is now
+      Estimate(s);
+      return;
+    }
+    if (pending_.full()) {  // 64 waiting: the oldest goes with what there is
       ++counters_.forced_pairings;
       const msg::ImuSample oldest = pending_.At(0).sample;
       pending_.PopOldest();
@@ -729,8 +752,9 @@ int PostureNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* counts
 
 // Every field optional (defaults: PostureNodeConfig, i.e. the library's); names as in the
 // shipped deploy/config/posture.yaml. posture.* names are those PostureConfig::IsValid reports.
-PostureNodeConfig ReadConfig(config::ConfigReader& r) {
+PostureNodeConfig ReadConfig(config::ConfigReader& r, const std::string& mode_flag) {
   PostureNodeConfig c;
+  c.mode = service::ReadPairingMode(r, mode_flag);
   auto& a = c.arm;
   c.arm_from_config = r.Has("arm");
   r.Number("arm.upper_arm_length", &a.upper_arm_length);
@@ -787,6 +811,7 @@ PostureNodeConfig ReadConfig(config::ConfigReader& r) {
   r.Number("rates.imu_hz", &c.imu_rate_hz);
   r.Number("rates.robot_hz", &c.robot_rate_hz);
   r.Number("pairing.max_wait_s", &c.max_wait_s);
+  r.Number("pairing.live_max_robot_age_s", &c.live_max_robot_age_s);
   r.Finish();
   r.Validate(c);
   return c;

@@ -22,6 +22,9 @@
 // states more than max_wait_s ahead of the IMU, which holds the replay back until the other
 // streams catch up: the output is the same at any replay speed (after a 5 s stall it gives up
 // holding back).
+// That is mode: replay (the default). mode: live (services/posture/live_pairing.hpp) never
+// waits: each upper sample is estimated as it is taken, with the newest forearm sample and the
+// robot pose interpolated at its stamp (else the newest), ages bounded and flagged.
 // A released sample is paired with the newest forearm sample and robot state stamped <= it (else
 // the oldest kept). Ages are measured against the upper sample's stamp (sensor time), never the
 // wall clock. Upper samples stamped before the end of the hold window that calibrated the
@@ -44,6 +47,7 @@
 #include "messages/messages.hpp"
 #include "posture/calibration.hpp"
 #include "posture/estimator.hpp"
+#include "services/common/pairing_mode.hpp"
 #include "services/common/service.hpp"
 
 namespace tonus::posture_service {
@@ -108,6 +112,12 @@ struct PostureNodeConfig {
   double imu_rate_hz = 50.0;      // Hz, nominal per armband (sizes the hold buffers only)
   double robot_rate_hz = 1000.0;  // Hz, highest expected robot rate (sizes the hold buffer only)
   double max_wait_s = 0.25;       // s of sensor time an upper sample waits for the other streams
+  service::PairingMode mode = service::PairingMode::kReplay;  // mode: replay | live (above)
+  // s, live mode: the robot pose used (interpolated at the upper stamp, else the newest) may be
+  // at most this old (else kPostureStaleRobotState, wrist held at the reference): 5 periods of
+  // the recording's 100 Hz robot state. The estimator's bound becomes the smaller of this and
+  // posture.max_robot_age_ns. Replay mode does not use it.
+  double live_max_robot_age_s = 0.05;
   bool IsValid(std::string* why) const;  // names the field (YAML path) and value
 };
 
@@ -206,6 +216,7 @@ class PostureNode {
   // behind the newest upper stamp (or all with force).
   void Release(bool force);
   void Estimate(const msg::ImuSample& upper);
+  bool live() const { return config_.mode == service::PairingMode::kLive; }
 
   PostureNodeConfig config_;
   dds::Transport& transport_;
@@ -237,9 +248,14 @@ class PostureNode {
   int64_t last_warn_steady_ns_ = 0;
 };
 
+// The estimator's config for a node config: in live mode the robot age bound is the smaller of
+// posture.max_robot_age_ns and pairing.live_max_robot_age_s.
+posture::PostureConfig EstimatorConfig(const PostureNodeConfig& config);
+
 // The service's YAML (every field optional: defaults of PostureNodeConfig; unknown keys, bad values
 // and an invalid result throw config::ConfigError naming the field). Calls r.Finish().
-PostureNodeConfig ReadConfig(config::ConfigReader& r);
+// `mode_flag`: the --mode flag ("" = the config's mode).
+PostureNodeConfig ReadConfig(config::ConfigReader& r, const std::string& mode_flag = "");
 
 // Takes the arm from the calibration file `calibration_path` (its arm: block, spec §4.2): the
 // posture's elbow and wrist must be computed for the arm the stiffness is estimated for. An

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "config/yaml_config.hpp"
+#include "services/common/pairing_mode.hpp"
 #include "services/common/service.hpp"
 #include "services/retuner/retuner_node.hpp"
 
@@ -54,13 +55,17 @@ void ReadRetunerConfig(tonus::config::ConfigReader& r, tonus::admittance::Retune
 
 int main(int argc, char** argv) {
   using namespace tonus;
+  std::string mode;
   return service::RunService(
       argc, argv, "retuner",
       "Variable-admittance retuner (spec 2.10): arm/impedance -> controller/admittance, stepped "
       "at the servo rate, fail-safe on stale estimates or a lost estimator.",
-      nullptr, [&](const service::ServiceContext& ctx) {
+      [&](CLI::App& app) { service::AddModeFlag(app, &mode); },
+      [&](const service::ServiceContext& ctx) {
         retuner_service::RetunerNodeConfig config;
         auto reader = ctx.OpenConfig();
+        config.mode = service::ReadPairingMode(reader, mode);
+        reader.Number("live_max_publish_hz", &config.live_max_publish_hz);
         reader.Number("servo_rate_hz", &config.servo_rate_hz);
         reader.Integer("publish_every", &config.publish_every);
         reader.Number("robot_state_max_age_s", &config.robot_state_max_age_s);
@@ -70,9 +75,9 @@ int main(int argc, char** argv) {
         reader.Validate(config);
         auto transport = ctx.MakeTransport();
         retuner_service::RetunerNode node(config, *transport, ctx.Endpoint<msg::ArmImpedance>());
-        spdlog::info("retuner: {} Hz steps, command every {} steps, loop delay {} s",
+        spdlog::info("retuner: {} Hz steps, command every {} steps, loop delay {} s, mode {}",
                      config.servo_rate_hz, config.publish_every,
-                     config.retuner.stability.loop_delay_s);
+                     config.retuner.stability.loop_delay_s, service::ToString(config.mode));
         return node.Run(ctx.shutdown(), &ctx.node_counts());
       });
 }

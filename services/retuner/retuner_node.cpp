@@ -21,6 +21,10 @@ bool RetunerNodeConfig::IsValid(std::string* why) const {
     m << "servo_rate_hz = " << servo_rate_hz << " must be in [100, 10000] Hz";
   else if (publish_every < 1 || publish_every > 1000)
     m << "publish_every = " << publish_every << " must be in [1, 1000] steps";
+  else if (!(std::isfinite(live_max_publish_hz) && live_max_publish_hz > 0 &&
+             live_max_publish_hz <= servo_rate_hz))
+    m << "live_max_publish_hz = " << live_max_publish_hz
+      << " must be in (0, servo_rate_hz = " << servo_rate_hz << "] Hz";
   else if (!(std::isfinite(robot_state_max_age_s) && robot_state_max_age_s > 0))
     m << "robot_state_max_age_s = " << robot_state_max_age_s << " must be > 0";
   else if (const double n = Eigen::Vector4d(robot_base_to_shoulder_rotation.data()).norm();
@@ -108,8 +112,19 @@ void RetunerNode::DrainEvents() {
   }
 }
 
+bool RetunerNode::ImpedanceWaiting() const {
+  return impedance_sub_->status().received != impedances_at_tick_;
+}
+
 const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
+  // Live: the retuner needs time to advance (its per-step passivity divides by the step); a
+  // wake-up within the same nanosecond as the last step waits for the next one.
+  if (config_.mode == service::PairingMode::kLive && ticked_ && now_ns <= last_tick_ns_)
+    return last_cmd_;
+  ticked_ = true;
+  last_tick_ns_ = now_ns;
   DrainEvents();
+  impedances_at_tick_ = impedance_sub_->status().received;
   std::optional<admittance::ArmImpedance> estimate;
   msg::ArmImpedance m;
   while (impedance_sub_->Take(&m)) {
@@ -148,7 +163,17 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
   // The exact check (~0.3 ms per arm) runs only on the steps that are published (100 Hz), not
   // at the servo rate: the steps in between repeat the last checked choice and are never
   // published, so no published set is unchecked.
-  const bool publish_now = since_publish_ + 1 >= config_.publish_every || !published_once_;
+  const bool live = config_.mode == service::PairingMode::kLive;
+  if (live && estimate) unpublished_impedance_ = true;
+  // Live: a new impedance is published at this step unless the last one published for a new
+  // impedance went out less than 1 / live_max_publish_hz ago (then at the first step after it).
+  // The periodic command does not delay it (it comes publish_every steps after any command).
+  const bool live_due =
+      live && unpublished_impedance_ &&
+      (!live_published_once_ ||
+       static_cast<double>(now_ns - last_live_publish_ns_) * config_.live_max_publish_hz >= 1e9);
+  const bool publish_now =
+      since_publish_ + 1 >= config_.publish_every || !published_once_ || live_due;
   last_cmd_ = retuner_.Step(now_ns, estimate, link(), publish_now);
   ++counters_.steps;
   if (last_cmd_.stability_checked) ++counters_.checked_steps;
@@ -165,6 +190,12 @@ const admittance::AdmittanceCommand& RetunerNode::Tick(int64_t now_ns) {
   ++since_publish_;
   if (publish_now) {
     since_publish_ = 0;
+    if (live_due) {
+      ++counters_.live_published;
+      live_published_once_ = true;
+      last_live_publish_ns_ = now_ns;
+    }
+    unpublished_impedance_ = false;
     msg::AdmittanceCommand out = ToMessage(last_cmd_, config_.retuner, now_ns);
     PublishedSet now_set{now_ns, last_cmd_.m_d, last_cmd_.d_d};
     if (published_once_) {
@@ -284,16 +315,31 @@ int RetunerNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* counts
   using clock = std::chrono::steady_clock;
   const auto period =
       std::chrono::nanoseconds(static_cast<int64_t>(std::llround(1e9 / config_.servo_rate_hz)));
+  const auto steady_ns = [](clock::time_point t) {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+  };
+  const bool live = config_.mode == service::PairingMode::kLive;
   auto next = clock::now();
   while (!shutdown.requested()) {
     next += period;
-    std::this_thread::sleep_until(next);
+    if (live) {
+      // Until the next servo step, wake on every arrival (the transport's condition variable) and
+      // step at once when it brought an impedance: it is published now, not at the next step.
+      for (auto now = clock::now(); now < next && !shutdown.requested(); now = clock::now()) {
+        if (!transport_.activity().WaitFor(next - now) || !ImpedanceWaiting()) continue;
+        ++counters_.live_steps;
+        Tick(steady_ns(clock::now()));
+        report();
+      }
+    } else {
+      std::this_thread::sleep_until(next);
+    }
     const auto now = clock::now();
     if (now - next > 5 * period) {  // descheduled: do not burst to catch up, resync the timer
       ++counters_.overruns;
       next = now;
     }
-    Tick(std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count());
+    Tick(steady_ns(now));
     report();
   }
   publisher_->WaitForAcknowledgments(std::chrono::milliseconds(200));
@@ -303,11 +349,12 @@ int RetunerNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* counts
       "steps {}, published {} ({} publish failures), impedances {} ({} superseded), deadline "
       "events {}, lost events {}, "
       "overruns {}, unstable steps {}, limited segments {} (unstable {}), min segment passivity {} "
-      "N s/m",
+      "N s/m; mode {} ({} steps at an arrival, {} published for a new impedance)",
       counters_.steps, counters_.published, counters_.publish_failures, counters_.impedances,
       counters_.impedances_skipped, counters_.deadline_events, counters_.lost_events,
       counters_.overruns, counters_.unstable_steps, counters_.segment_limited,
-      counters_.unstable_published, counters_.min_segment_passivity);
+      counters_.unstable_published, counters_.min_segment_passivity,
+      service::ToString(config_.mode), counters_.live_steps, counters_.live_published);
   return 0;
 }
 

@@ -6,6 +6,10 @@
 // kPublisherLost; both cleared by the next impedance sample. Staleness is measured on the steady
 // clock of ARRIVAL (each estimate is re-stamped with its arrival time before Step): the stamps of
 // a replay are sensor time and say nothing about the link's health now.
+// mode: replay (default) is the above. mode: live: the loop also wakes when a sample arrives
+// (condition variable, not the 1 ms sleep) and steps at once, and a step that took a new
+// impedance is published (at most live_max_publish_hz), besides every publish_every-th step.
+// Every published step runs the same exact check and segment limit as in replay mode.
 
 #include <array>
 #include <cstdint>
@@ -15,14 +19,19 @@
 #include "admittance/retuner.hpp"
 #include "dds/transport.hpp"
 #include "messages/messages.hpp"
+#include "services/common/pairing_mode.hpp"
 #include "services/common/service.hpp"
 
 namespace tonus::retuner_service {
 
 struct RetunerNodeConfig {
-  admittance::RetunerConfig retuner;   // law, bounds, rates, fail-safe: docs/admittance.md
-  double servo_rate_hz = 1000.0;       // Hz, Step() rate (the passivity condition uses its period)
-  int publish_every = 10;              // steps per published command (1 kHz / 10 = 100 Hz)
+  admittance::RetunerConfig retuner;  // law, bounds, rates, fail-safe: docs/admittance.md
+  double servo_rate_hz = 1000.0;      // Hz, Step() rate (the passivity condition uses its period)
+  int publish_every = 10;             // steps per published command (1 kHz / 10 = 100 Hz)
+  service::PairingMode mode = service::PairingMode::kReplay;  // mode: replay | live (above)
+  // Hz, live mode: most commands per second published for new impedances (the posture rate is
+  // ~50 Hz; a burst is published at this rate, the newest estimate winning).
+  double live_max_publish_hz = 250.0;
   double robot_state_max_age_s = 0.1;  // s, robot/state older than this is logged as stale
   // Rotation robot base -> arm base (shoulder) frame, quaternion (x, y, z, w), v_shoulder =
   // R v_robot: the same value as posture.yaml / stiffness.yaml. The command is published in
@@ -40,6 +49,8 @@ struct RetunerNodeCounters {
   uint64_t deadline_events = 0;
   uint64_t lost_events = 0;  // liveliness lost / unmatched events that set kPublisherLost
   uint64_t robot_states = 0;
+  uint64_t live_steps = 0;          // live mode: steps run at an arrival, between the servo steps
+  uint64_t live_published = 0;      // live mode: commands published for a new impedance
   uint64_t overruns = 0;            // steps more than 5 periods late (timer reset)
   uint64_t checked_steps = 0;       // retuner steps that ran the exact check (the published ones)
   uint64_t unstable_steps = 0;      // checked retuner steps with stability_ok = false
@@ -66,9 +77,12 @@ class RetunerNode {
   // check (held-back segments), failures = writes DDS refused.
   int Run(service::ShutdownFlag shutdown, service::NodeCounts* counts = nullptr);
   // One servo step at now_ns (steady clock, ns): takes the events and samples queued so far
-  // (their arrival time = now_ns), steps the retuner, publishes every publish_every-th step.
-  // Returns the retuner's command of this step.
+  // (their arrival time = now_ns), steps the retuner, publishes every publish_every-th step (live
+  // mode also a step with a new impedance, rate-limited). Returns the retuner's command of this
+  // step. Live mode: a now_ns not after the previous step's is ignored (previous command returned).
   const admittance::AdmittanceCommand& Tick(int64_t now_ns);
+  // Live mode: whether an impedance arrived since the last Tick took them.
+  bool ImpedanceWaiting() const;
 
   admittance::LinkStatus link() const;
   const RetunerNodeCounters& counters() const { return counters_; }
@@ -110,6 +124,12 @@ class RetunerNode {
   PublishedSet last_published_;
   bool published_once_ = false;
   int since_publish_ = 0;
+  int64_t last_tick_ns_ = 0;
+  bool ticked_ = false;
+  int64_t last_live_publish_ns_ = 0;  // live: the last command published for a new impedance
+  bool live_published_once_ = false;
+  bool unpublished_impedance_ = false;  // live: taken, not yet published (rate limit)
+  uint64_t impedances_at_tick_ = 0;     // impedance_sub_ received count when last taken
   admittance::Mode last_mode_ = admittance::Mode::kStartup;
   admittance::Reason last_reason_ = admittance::Reason::kNoEstimateYet;
   RetunerNodeCounters counters_;

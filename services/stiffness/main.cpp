@@ -4,12 +4,13 @@
 
 #include "calibration/calibration_file.hpp"
 #include "config/yaml_config.hpp"
+#include "services/common/pairing_mode.hpp"
 #include "services/common/service.hpp"
 #include "services/stiffness/stiffness_node.hpp"
 
 int main(int argc, char** argv) {
   using namespace tonus;
-  std::string calibration_path;
+  std::string calibration_path, mode;
   return service::RunService(
       argc, argv, "stiffness",
       "Endpoint stiffness of the arm from posture and co-activation (spec 2.6, 2.7): the same "
@@ -18,10 +19,12 @@ int main(int argc, char** argv) {
         app.add_option("--calibration", calibration_path,
                        "calibration YAML (tonus calibrate output) instead of the calibration topic")
             ->check(CLI::ExistingFile);
+        service::AddModeFlag(app, &mode);
       },
       [&](const service::ServiceContext& ctx) {
         stiffness_service::StiffnessNodeConfig config;
         auto reader = ctx.OpenConfig();
+        config.mode = service::ReadPairingMode(reader, mode);
         std::string method = stiffness::MethodName(config.method);
         reader.Choice("method", {"proposed", "previous"}, &method);
         config.method = stiffness::ParseMethod(method);
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
         if (calibration_path.empty()) calibration_path = config_calibration;
         std::optional<calibration::CalibrationFile> cal;
         if (!calibration_path.empty()) cal = calibration::LoadCalibration(calibration_path);
+        spdlog::info("stiffness: mode {}", service::ToString(config.mode));
         auto transport = ctx.MakeTransport();
         stiffness_service::StiffnessNode node(config, *transport, ctx.Endpoint<msg::ArmStiffness>(),
                                               std::move(cal));

@@ -9,9 +9,11 @@
 // secondary sample with stamp >= t has arrived (DDS delivers one writer's samples in order, so
 // nothing at or before t can still come) — or when it has waited too long (newest primary stamp
 // beyond t + max_hold, sensor time). So the pairs do not depend on how the topics interleave.
+// That is mode: replay; in mode: live the primary is paired at once with Newest().
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -54,6 +56,8 @@ class StampRing {
       if (At(i - 1).stamp_ns <= t) return &At(i - 1);
     return nullptr;
   }
+  // Newest message kept (largest stamp), or nullptr (live-mode pairing).
+  const Msg* Newest() const { return size_ == 0 ? nullptr : &At(size_ - 1); }
   // Message with stamp_ns == t exactly, or nullptr.
   const Msg* Exact(int64_t t) const {
     const Msg* m = LatestAtOrBefore(t);
@@ -81,5 +85,19 @@ class StampRing {
   std::size_t head_ = 0;
   std::size_t size_ = 0;
 };
+
+// The secondary sample paired with a primary stamped t_ns: replay mode the newest at or before
+// t_ns, live mode the newest kept (either side of t_ns). nullptr when there is none.
+template <class Msg>
+const Msg* Paired(const StampRing<Msg>& ring, int64_t t_ns, bool live) {
+  return live ? ring.Newest() : ring.LatestAtOrBefore(t_ns);
+}
+
+// Whether a paired sample stamped input_ns is close enough to t_ns: replay mode at most
+// max_age_ns older; live mode (where the newest may be newer) at most max_age_ns either way.
+inline bool PairedAgeWithin(int64_t t_ns, int64_t input_ns, int64_t max_age_ns, bool live) {
+  const int64_t age = t_ns - input_ns;
+  return (live ? std::llabs(age) : age) <= max_age_ns;
+}
 
 }  // namespace tonus::service

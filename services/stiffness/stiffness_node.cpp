@@ -186,6 +186,10 @@ std::size_t StiffnessNode::ProcessPending() {
 void StiffnessNode::OnPosture(const msg::ArmPosture& posture) {
   ++counters_.postures;
   LearnPostureArm(posture);
+  if (config_.mode == service::PairingMode::kLive) {  // never held: the newest inputs now
+    Emit(posture);
+    return;
+  }
   if (!any_posture_ || posture.stamp_ns > newest_posture_stamp_)
     newest_posture_stamp_ = posture.stamp_ns;
   any_posture_ = true;
@@ -229,9 +233,12 @@ void StiffnessNode::Emit(const msg::ArmPosture& posture) {
   out.source_stamp_ns = posture.source_stamp_ns;
   out.method = static_cast<uint8_t>(config_.method);
   out.has_6x6 = config_.compute_6x6;
-  const msg::Coactivation* c = coactivations_.LatestAtOrBefore(posture.stamp_ns);
+  const bool live = config_.mode == service::PairingMode::kLive;
+  // Live: the newest coactivation, whichever side of the posture's stamp it is on.
+  const msg::Coactivation* c = service::Paired(coactivations_, posture.stamp_ns, live);
   bool inputs_ok = posture.valid && c != nullptr && c->valid &&
-                   posture.stamp_ns - c->stamp_ns <= ToNs(config_.max_coactivation_age_s);
+                   service::PairedAgeWithin(posture.stamp_ns, c->stamp_ns,
+                                            ToNs(config_.max_coactivation_age_s), live);
   if (applied_arm_mismatch_) {
     ++counters_.arm_mismatch_postures;
     inputs_ok = false;
@@ -240,8 +247,9 @@ void StiffnessNode::Emit(const msg::ArmPosture& posture) {
   for (int j = 0; j < 7; ++j) input.q[j] = posture.q[static_cast<std::size_t>(j)];
   input.p = c != nullptr ? c->p : 0.0;
   if (config_.use_robot_wrench && inputs_ok) {
-    const msg::RobotState* s = robot_states_.LatestAtOrBefore(posture.stamp_ns);
-    if (s == nullptr || posture.stamp_ns - s->stamp_ns > ToNs(config_.max_wrench_age_s)) {
+    const msg::RobotState* s = service::Paired(robot_states_, posture.stamp_ns, live);
+    if (s == nullptr || !service::PairedAgeWithin(posture.stamp_ns, s->stamp_ns,
+                                                  ToNs(config_.max_wrench_age_s), live)) {
       inputs_ok = false;
     } else {
       Eigen::Vector3d f(s->wrench[0], s->wrench[1], s->wrench[2]);

@@ -2,7 +2,10 @@
 // tonus-stiffness node: arm/posture + arm/coactivation (+ robot/state wrench) + calibration ->
 // arm/stiffness, through stiffness::StiffnessEstimator (the same code path as `tonus estimate`).
 // One worker thread; ProcessPending() is the synchronous step the unit tests drive.
-// Pairing of posture and coactivation: see stamp_ring.hpp and docs/services-control.md.
+// Pairing of posture and coactivation: see stamp_ring.hpp and docs/services-control.md. That is
+// mode: replay (default). mode: live: each posture is estimated as it is taken, with the newest
+// coactivation (and robot state) there is, |stamp difference| bounded by max_coactivation_age_s
+// (max_wrench_age_s), else the stiffness is published invalid.
 
 #include <array>
 #include <cstdint>
@@ -14,6 +17,7 @@
 #include "calibration/calibration_file.hpp"
 #include "dds/transport.hpp"
 #include "messages/messages.hpp"
+#include "services/common/pairing_mode.hpp"
 #include "services/common/service.hpp"
 #include "services/stiffness/stamp_ring.hpp"
 #include "stiffness/estimator.hpp"
@@ -21,7 +25,8 @@
 namespace tonus::stiffness_service {
 
 struct StiffnessNodeConfig {
-  stiffness::Method method = stiffness::Method::kProposed;  // proposed (eq. 3.12) | previous
+  service::PairingMode mode = service::PairingMode::kReplay;  // mode: replay | live (above)
+  stiffness::Method method = stiffness::Method::kProposed;    // proposed (eq. 3.12) | previous
   std::string previous_table;  // CSV of the previous method's coefficients; "" = thesis Table 4.2
   bool compute_6x6 = false;    // also publish the 6x6 (k6, has_6x6) from the geometric Jacobian
   // f0 (spec §2.3): false = 0 (spec default); true = force of the latest robot/state at or
@@ -35,7 +40,8 @@ struct StiffnessNodeConfig {
   // Pairing: a posture waits at most this long (sensor time: newest posture stamp - its stamp)
   // for the coactivation stream to pass its stamp; then it is paired with what there is.
   double max_hold_s = 0.2;
-  // s, the paired coactivation may be at most this much older than the posture (else invalid).
+  // s, the paired coactivation may be at most this much older than the posture (live mode: this
+  // far from it, older or newer), else the stiffness is invalid.
   double max_coactivation_age_s = 0.1;
   int pending_capacity = 64;     // postures held at most (50 Hz x 0.2 s = 10; room for bursts)
   int coactivation_ring = 4096;  // coactivation samples kept (200 Hz: 20 s; a lossless replay
