@@ -2,6 +2,8 @@
 // forward kinematics of the posture; K is the stiffness; level, extrapolated and valid flags;
 // stamps from the stiffness; arm lengths from the calibration topic.
 
+#include "services/damping/damping_node.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -11,7 +13,6 @@
 #include "arm/planar_ik.hpp"
 #include "damping/builder.hpp"
 #include "dds/in_memory_transport.hpp"
-#include "services/damping/damping_node.hpp"
 
 namespace tonus::damping_service {
 namespace {
@@ -55,6 +56,18 @@ struct Harness {
     std::vector<msg::ArmImpedance> v;
     out->Drain([&](const msg::ArmImpedance& m) { v.push_back(m); });
     return v;
+  }
+  // A valid posture at q and a valid (zero) stiffness, both stamped t.
+  void PostureAndStiffness(int64_t t, const arm::JointVector& q) {
+    msg::ArmPosture p;
+    p.stamp_ns = t;
+    for (int j = 0; j < 7; ++j) p.q[static_cast<std::size_t>(j)] = q[j];
+    p.valid = true;
+    posture_pub->Publish(p);
+    msg::ArmStiffness s;
+    s.stamp_ns = t;
+    s.valid = true;
+    stiffness_pub->Publish(s);
   }
   // One posture + its stiffness at stamp t, and a coactivation just before and one after.
   void Sample(int64_t t, const arm::JointVector& q, uint8_t level, bool stiffness_valid = true) {
@@ -121,7 +134,8 @@ TEST(DampingNode, LookupEqualsTheTableAtTheForwardKinematicsOfThePosture) {
       for (int b = 0; b < 3; ++b) {
         EXPECT_EQ(out[i].d[static_cast<std::size_t>(3 * a + b)], r.d(a, b));
         EXPECT_EQ(out[i].m[static_cast<std::size_t>(3 * a + b)], r.m(a, b));
-        EXPECT_EQ(out[i].k[static_cast<std::size_t>(3 * a + b)], 100.0 * (3 * a + b + 1) + levels[i]);
+        EXPECT_EQ(out[i].k[static_cast<std::size_t>(3 * a + b)],
+                  100.0 * (3 * a + b + 1) + levels[i]);
       }
   }
   // Independent check of one value: a posture exactly at an entry returns that entry.
@@ -136,8 +150,8 @@ TEST(DampingNode, LookupEqualsTheTableAtTheForwardKinematicsOfThePosture) {
 
 TEST(DampingNode, FlagsExtrapolatedAndInvalid) {
   Harness h(DampingNodeConfig{});
-  h.Sample(1'000'000'000LL, PostureAt(0.1, 0.55), 1);         // 15 cm beyond the grid
-  h.Sample(1'020'000'000LL, PostureAt(0.0, 0.3), 0, false);   // stiffness invalid
+  h.Sample(1'000'000'000LL, PostureAt(0.1, 0.55), 1);        // 15 cm beyond the grid
+  h.Sample(1'020'000'000LL, PostureAt(0.0, 0.3), 0, false);  // stiffness invalid
   h.Sample(1'040'000'000LL, PostureAt(0.0, 0.3), 0);
   h.node->ProcessPending();
   const auto out = h.Outputs();
@@ -151,23 +165,42 @@ TEST(DampingNode, FlagsExtrapolatedAndInvalid) {
 
 TEST(DampingNode, WithoutCoactivationTheImpedanceIsInvalidAfterTheHold) {
   Harness h(DampingNodeConfig{});
-  for (int i = 0; i < 15; ++i) {
-    msg::ArmPosture p;
-    p.stamp_ns = 1'000'000'000LL + i * 20'000'000LL;
-    const arm::JointVector q = PostureAt(0.0, 0.3);
-    for (int j = 0; j < 7; ++j) p.q[static_cast<std::size_t>(j)] = q[j];
-    p.valid = true;
-    h.posture_pub->Publish(p);
-    msg::ArmStiffness s;
-    s.stamp_ns = p.stamp_ns;
-    s.valid = true;
-    h.stiffness_pub->Publish(s);
-  }
+  for (int i = 0; i < 15; ++i)
+    h.PostureAndStiffness(1'000'000'000LL + i * 20'000'000LL, PostureAt(0.0, 0.3));
   h.node->ProcessPending();
   const auto out = h.Outputs();
   ASSERT_EQ(out.size(), 4u);  // 1.00 ... 1.06 s are more than 0.2 s older than 1.28 s
   for (const auto& m : out) EXPECT_FALSE(m.valid);
   EXPECT_EQ(h.node->counters().timed_out_pairs, 4u);
+}
+
+// mode: live (issue 9 §2): without the coactivation stream passing its stamp, replay mode holds
+// the stiffness; live mode publishes it at once with the newest coactivation's level (here the
+// one 3 ms after it, which replay mode never uses) and the posture of its stamp.
+TEST(DampingNodeLive, PublishesEachStiffnessAtOnceWithTheNewestLevel) {
+  for (const auto mode : {service::PairingMode::kReplay, service::PairingMode::kLive}) {
+    SCOPED_TRACE(service::ToString(mode));
+    DampingNodeConfig config;
+    config.mode = mode;
+    Harness h(config);
+    const arm::JointVector q = PostureAt(0.0, 0.3);
+    h.Sample(1'000'000'000, q, 1);
+    EXPECT_EQ(h.node->ProcessPending(), 1u);  // the coactivation after it completes the pair
+    const int64_t t = 1'020'000'000;
+    h.PostureAndStiffness(t, q);
+    const bool live = mode == service::PairingMode::kLive;
+    EXPECT_EQ(h.node->ProcessPending(), live ? 1u : 0u);  // replay: waits for the coactivation
+    const auto out = h.Outputs();
+    ASSERT_EQ(out.size(), live ? 2u : 1u);
+    EXPECT_EQ(out[0].level, live ? 2 : 1);  // live: the newest (t + 3 ms) level
+    EXPECT_TRUE(out[0].valid);
+    if (live) {
+      EXPECT_EQ(out[1].level, 2);  // 17 ms old newest coactivation: within 0.1 s
+      EXPECT_TRUE(out[1].valid);
+      EXPECT_EQ(out[1].stamp_ns, t);
+    }
+    EXPECT_EQ(h.node->counters().no_posture, 0u);
+  }
 }
 
 TEST(DampingNode, JointSpaceLookup) {

@@ -13,6 +13,7 @@
 #include "arm/kinematics.hpp"
 #include "dds/in_memory_transport.hpp"
 #include "posture/test_util.hpp"
+#include "services/posture/live_pairing.hpp"
 
 namespace tonus::posture_service {
 namespace {
@@ -362,17 +363,22 @@ TEST(PostureNode, CheckConfigRefusesAPostureThatCannotShowAReversal) {
   EXPECT_NE(why.find("calibration.check.start_s"), std::string::npos) << why;
 }
 
-TEST(PostureNode, FixedCalibrationAndMissingInputs) {
+// Fixed calibration with the world's true mountings and handle-to-palm transform.
+PostureNodeConfig FixedConfig(const World& world) {
   PostureNodeConfig config;
   config.calibration_mode = CalibrationMode::kFixed;
-  World world;
   config.fixed_upper.heading = world.upper.heading;
   config.fixed_upper.roll = world.upper.roll;
   config.fixed_forearm.heading = world.fore.heading;
   config.fixed_forearm.roll = world.fore.roll;
   config.estimator.handle_to_palm_rotation = world.h2p_q;
   config.estimator.handle_to_palm_translation = world.h2p_t;
-  Harness h(config);
+  return config;
+}
+
+TEST(PostureNode, FixedCalibrationAndMissingInputs) {
+  World world;
+  Harness h(FixedConfig(world));
   std::mt19937_64 rng(3);
   std::vector<Tick> moves;
   for (int i = 0; i < 40; ++i) moves.push_back(Tick{RandomPosture(rng)});
@@ -490,6 +496,171 @@ TEST(PostureNode, ConfigErrorsNameTheField) {
   EXPECT_EQ(why.rfind("posture.max_imu_age_ns = 0", 0), 0u) << why;
 }
 
+// mode: live (issue 9 §2) ----------------------------------------------------------------------
+
+// An upper-arm sample whose forearm sample has not arrived: replay mode waits for it, live mode
+// publishes it at once (paired with the newest forearm sample, one period older, still valid).
+TEST(PostureNodeLive, NeverWaitsForTheOtherStreams) {
+  for (const auto mode : {service::PairingMode::kReplay, service::PairingMode::kLive}) {
+    SCOPED_TRACE(service::ToString(mode));
+    World world;
+    PostureNodeConfig config = FixedConfig(world);
+    config.mode = mode;
+    Harness h(config);
+    std::mt19937_64 rng(7);
+    std::vector<Tick> moves;
+    for (int i = 0; i < 20; ++i) moves.push_back(Tick{RandomPosture(rng)});
+    // Tick k: robot states up to t_k, upper sample of t_k, forearm sample of t_(k-1) (the forearm
+    // stream lags one period), the node stepped after each sample.
+    arm::ArmFrames prev;
+    for (std::size_t k = 0; k < moves.size(); ++k) {
+      const int64_t t = kStart + static_cast<int64_t>(k) * kImuPeriod;
+      arm::ArmFrames frames;
+      arm::ForwardKinematics(world.arm, moves[k].q, &frames);
+      const posture::RobotPose p =
+          RobotFromPalm(frames, world.h2p_q, world.h2p_t, Eigen::Quaterniond::Identity(),
+                        Eigen::Vector3d::Zero(), t);
+      msg::RobotState r;
+      r.stamp_ns = r.source_stamp_ns = p.stamp_ns;
+      r.position = p.position;
+      r.orientation = p.orientation;
+      h.robot->Publish(r);
+      if (k > 0) h.imu->Publish(h.Imu(prev, arm::Segment::kForearm, t - kImuPeriod));
+      const std::size_t before = h.got.size();
+      h.imu->Publish(h.Imu(frames, arm::Segment::kUpperArm, t));
+      h.Step();
+      if (mode == service::PairingMode::kLive) {
+        ASSERT_EQ(h.got.size(), before + 1) << k;  // published when it arrived
+        ASSERT_EQ(h.got.back().stamp_ns, t);
+      } else {
+        ASSERT_EQ(h.got.size(), k) << k;  // each waits for its forearm sample: one behind
+      }
+      prev = frames;
+    }
+    if (mode == service::PairingMode::kLive) {
+      EXPECT_FALSE(h.got[0].valid);  // no forearm sample at all yet
+      EXPECT_TRUE(h.got[0].flags & msg::kPostureStaleForearmImu);
+      for (std::size_t k = 1; k < h.got.size(); ++k)  // 20 ms old forearm: within 100 ms
+        EXPECT_TRUE(h.got[k].valid) << k << " " << msg::PostureFlagNames(h.got[k].flags);
+    } else {
+      // Each one waited for its own forearm sample: the recorded postures exactly.
+      for (std::size_t k = 0; k < h.got.size(); ++k)
+        ExpectReproduces(h.got[k], world.arm, moves[k].q, 1e-6);
+    }
+    EXPECT_EQ(h.node->counters().forced_pairings, 0u);
+  }
+}
+
+// With every stream in step (forearm first, robot up to the stamp), live mode gives the recorded
+// postures exactly, as replay mode does, calibration hold included.
+TEST(PostureNodeLive, InStepStreamsGiveTheReplayResult) {
+  PostureNodeConfig config;  // hold calibration
+  config.mode = service::PairingMode::kLive;
+  Harness h(config);
+  const arm::JointVector q_init = arm::InitialConfiguration();
+  h.Feed(Hold(150, q_init), 0, /*forearm_first=*/true, true, true, 1);
+  std::mt19937_64 rng(12345);
+  std::vector<Tick> moves;
+  for (int i = 0; i < 100; ++i) moves.push_back(Tick{RandomPosture(rng)});
+  h.Feed(moves, 150, true, true, true, 1);
+  ASSERT_EQ(h.got.size(), 250u);
+  EXPECT_EQ(h.node->counters().calibrations_applied, 1u);
+  for (std::size_t k = 150; k < h.got.size(); ++k) {
+    ASSERT_TRUE(h.got[k].valid) << k << " " << msg::PostureFlagNames(h.got[k].flags);
+    ExpectReproduces(h.got[k], h.world.arm, moves[k - 150].q, 1e-6);
+  }
+}
+
+// Live: the robot pose's age is bounded by pairing.live_max_robot_age_s (50 ms), below the
+// estimator's 100 ms, and flagged: stale_robot_state, wrist held at the reference.
+TEST(PostureNodeLive, RobotPoseAgeIsBoundedAndFlagged) {
+  World world;
+  PostureNodeConfig config = FixedConfig(world);
+  config.mode = service::PairingMode::kLive;
+  Harness h(config);
+  arm::ArmFrames frames;
+  arm::ForwardKinematics(world.arm, arm::InitialConfiguration(), &frames);
+  const posture::RobotPose p =
+      RobotFromPalm(frames, world.h2p_q, world.h2p_t, Eigen::Quaterniond::Identity(),
+                    Eigen::Vector3d::Zero(), kStart);
+  msg::RobotState r;
+  r.stamp_ns = r.source_stamp_ns = kStart;
+  r.position = p.position;
+  r.orientation = p.orientation;
+  h.robot->Publish(r);
+  for (const int64_t age_ms : {40, 60}) {
+    const int64_t t = kStart + age_ms * 1'000'000;
+    h.imu->Publish(h.Imu(frames, arm::Segment::kForearm, t));
+    h.imu->Publish(h.Imu(frames, arm::Segment::kUpperArm, t));
+    h.Step();
+  }
+  ASSERT_EQ(h.got.size(), 2u);
+  EXPECT_TRUE(h.got[0].valid);
+  EXPECT_EQ(h.got[0].flags & msg::kPostureStaleRobotState, 0u)
+      << msg::PostureFlagNames(h.got[0].flags);
+  EXPECT_TRUE(h.got[1].valid);  // the wrist is held, the posture stays usable
+  EXPECT_TRUE(h.got[1].flags & msg::kPostureStaleRobotState)
+      << msg::PostureFlagNames(h.got[1].flags);
+  EXPECT_TRUE(h.got[1].flags & msg::kPostureWristAtReference);
+  // Replay mode keeps the estimator's own bound (100 ms): the same 60 ms is not stale there.
+  EXPECT_EQ(EstimatorConfig(PostureNodeConfig{}).max_robot_age_ns, 100'000'000);
+  EXPECT_EQ(EstimatorConfig(config).max_robot_age_ns, 50'000'000);
+}
+
+struct PoseRing {  // the node's ring as LiveRobotPose reads it (arrival order, 0 oldest)
+  std::vector<posture::RobotPose> items;
+  std::size_t count = 0;
+  const posture::RobotPose& At(std::size_t i) const { return items[i]; }
+};
+
+TEST(PostureNodeLive, RobotPoseInterpolatedBetweenStatesAroundTheStamp) {
+  posture::RobotPose a, b;
+  a.stamp_ns = 1'000;
+  a.position = {0.1, 0.2, 0.3};
+  a.orientation = {0, 0, 0, 1};
+  b.stamp_ns = 11'000;
+  b.position = {0.2, 0.0, 0.3};
+  const Eigen::Quaterniond qb(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()));
+  b.orientation = {qb.x(), qb.y(), qb.z(), qb.w()};
+  PoseRing ring{{a, b}, 2};
+  posture::RobotPose out;
+  ASSERT_TRUE(LiveRobotPose(ring, 3'500, &out));  // 1/4 of the way from a to b
+  EXPECT_EQ(out.stamp_ns, 3'500);
+  EXPECT_NEAR(out.position[0], 0.125, 1e-12);
+  EXPECT_NEAR(out.position[1], 0.15, 1e-12);
+  const Eigen::Quaterniond q(out.orientation[3], out.orientation[0], out.orientation[1],
+                             out.orientation[2]);
+  EXPECT_NEAR(q.angularDistance(Eigen::Quaterniond::Identity()), 0.125, 1e-12);
+  ASSERT_TRUE(LiveRobotPose(ring, 20'000, &out));  // the stream has not reached t: the newest
+  EXPECT_EQ(out.stamp_ns, b.stamp_ns);
+  EXPECT_EQ(out.position, b.position);
+  ASSERT_TRUE(LiveRobotPose(ring, 500, &out));  // every state newer: the oldest
+  EXPECT_EQ(out.stamp_ns, a.stamp_ns);
+  ASSERT_TRUE(LiveRobotPose(ring, 11'000, &out));  // exactly the newest
+  EXPECT_EQ(out.stamp_ns, b.stamp_ns);
+  EXPECT_FALSE(LiveRobotPose(PoseRing{}, 0, &out));
+}
+
+TEST(PostureNodeLive, ModeAndRobotAgeFromConfigAndFlag) {
+  auto r = config::ConfigReader::FromText("mode: live\npairing:\n  live_max_robot_age_s: 0.02\n",
+                                          "t.yaml");
+  const PostureNodeConfig c = ReadConfig(r);
+  EXPECT_EQ(c.mode, service::PairingMode::kLive);
+  EXPECT_EQ(c.live_max_robot_age_s, 0.02);
+  auto r2 = config::ConfigReader::FromText("mode: live\n", "t.yaml");
+  EXPECT_EQ(ReadConfig(r2, "replay").mode, service::PairingMode::kReplay);  // --mode wins
+  auto bad = config::ConfigReader::FromText("mode: fast\n", "t.yaml");
+  EXPECT_THROW(ReadConfig(bad), config::ConfigError);
+  auto bad_age = config::ConfigReader::FromText("pairing:\n  live_max_robot_age_s: 0\n", "t.yaml");
+  try {
+    ReadConfig(bad_age);
+    FAIL();
+  } catch (const config::ConfigError& err) {
+    EXPECT_NE(std::string(err.what()).find("pairing.live_max_robot_age_s"), std::string::npos)
+        << err.what();
+  }
+}
+
 TEST(PostureNode, LibraryBitsWithoutAMessageBitAreNotPublished) {
   posture::PostureResult r;
   r.flags = posture::kWristResidualHigh | posture::kRobotPoseInvalid | posture::kWristAtReference;
@@ -553,6 +724,8 @@ TEST(PostureServiceConfig, ShippedFileIsTheDefaults) {
   EXPECT_EQ(c.check.max_spread_rad, d.check.max_spread_rad);
   EXPECT_EQ(c.imu_rate_hz, d.imu_rate_hz);
   EXPECT_EQ(c.robot_rate_hz, d.robot_rate_hz);
+  EXPECT_EQ(c.mode, d.mode);  // replay
+  EXPECT_EQ(c.live_max_robot_age_s, d.live_max_robot_age_s);
   // Quaternions are (x, y, z, w) in the YAML, as in every message.
   auto q = config::ConfigReader::FromText(
       "posture:\n  handle_to_palm_rotation: [0, 0, 0.6, 0.8]\ncalibration:\n  mode: fixed\n",

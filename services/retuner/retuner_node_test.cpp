@@ -59,12 +59,21 @@ struct Harness {
     e.valid = valid;
     return e;
   }
-  // Runs `ms` servo steps; an estimate every 10 ms when `estimates`.
+  std::vector<std::pair<int64_t, int64_t>> arrivals;  // live: (source stamp, arrival step ns)
+  // Runs `ms` servo steps; an estimate every 10 ms when `estimates`. Live mode: the estimate
+  // arrives 0.6 ms before the servo step and is stepped at once (the node's wake-up on arrival).
   void RunMs(int ms, bool estimates, bool valid = true) {
+    const bool live = config.mode == service::PairingMode::kLive;
     for (int i = 0; i < ms; ++i) {
       now += kMs;
       sensor += kMs;
-      if (estimates && now % (10 * kMs) == 0) pub->Publish(Estimate(valid));
+      if (estimates && now % (10 * kMs) == 0) {
+        pub->Publish(Estimate(valid));
+        if (live) {
+          node->Tick(now - 600'000);
+          arrivals.emplace_back(Estimate(valid).source_stamp_ns, now - 600'000);
+        }
+      }
       node->Tick(now);
     }
     sub->Drain([&](const msg::AdmittanceCommand& c) { commands.push_back(c); });
@@ -222,8 +231,10 @@ TEST(RetunerNode, ReplayedSensorStampsFarFromTheSteadyClockAreAccepted) {
       << h.last().reason.Str();
 }
 
-TEST(RetunerNode, PublishedSetsRespectTheBoundsAndArePassiveBetweenSamples) {
-  Harness h;
+void ExpectBoundedAndPassive(service::PairingMode mode) {
+  RetunerNodeConfig config;
+  config.mode = mode;
+  Harness h(config);
   std::mt19937_64 rng(12345);
   std::uniform_real_distribution<double> scale(0.5, 10.0);
   h.RunMs(500, true);
@@ -267,6 +278,71 @@ TEST(RetunerNode, PublishedSetsRespectTheBoundsAndArePassiveBetweenSamples) {
   EXPECT_GT(fallback, 20);
   EXPECT_EQ(h.node->counters().unstable_published, 0u);
   EXPECT_GT(h.node->counters().segment_limited, 0u);  // the fallback ramps needed it
+  // Every published set ran the exact check, whatever made it publish.
+  EXPECT_EQ(h.node->counters().checked_steps, h.node->counters().published);
+}
+
+TEST(RetunerNode, PublishedSetsRespectTheBoundsAndArePassiveBetweenSamples) {
+  ExpectBoundedAndPassive(service::PairingMode::kReplay);
+}
+
+// mode: live (issue 9 §2): more published sets, at arrival times between the servo steps; the
+// same guarantees on every one of them.
+TEST(RetunerNodeLive, PublishedSetsRespectTheBoundsAndArePassiveBetweenSamples) {
+  ExpectBoundedAndPassive(service::PairingMode::kLive);
+}
+
+// Live: the step that takes a new impedance publishes it (stamped with that step's time);
+// replay: it waits for the next 10th step.
+TEST(RetunerNodeLive, PublishesEachNewImpedanceWhenItArrives) {
+  RetunerNodeConfig config;
+  config.mode = service::PairingMode::kLive;
+  Harness h(config);
+  h.RunMs(800, true);
+  ASSERT_EQ(h.last().mode, static_cast<uint8_t>(msg::AdmittanceMode::kAdaptive))
+      << h.last().reason.Str();
+  ASSERT_EQ(h.arrivals.size(), 80u);
+  std::size_t at_arrival = 0;
+  for (const auto& [source, arrival] : h.arrivals)
+    for (const auto& c : h.commands)
+      if (c.source_stamp_ns == source) {  // the first command of this estimate
+        EXPECT_EQ(c.stamp_ns, arrival);
+        at_arrival += c.stamp_ns == arrival;
+        break;
+      }
+  EXPECT_EQ(at_arrival, h.arrivals.size());
+  EXPECT_EQ(h.node->counters().live_published, 80u);
+  // The 100 Hz command stream goes on besides: 800 steps + 80 arrival steps.
+  EXPECT_GE(h.commands.size(), 80u + 1u);
+  EXPECT_EQ(h.node->counters().steps, 880u);
+
+  Harness replay;  // the same estimates in replay mode: published at the 10th steps only
+  replay.RunMs(800, true);
+  for (const auto& c : replay.commands)
+    EXPECT_EQ((c.stamp_ns - replay.commands[0].stamp_ns) % (10 * kMs), 0);
+}
+
+// Live: impedances at 1 kHz are published at most live_max_publish_hz, the newest one winning.
+TEST(RetunerNodeLive, RateLimitedToLiveMaxPublishHz) {
+  RetunerNodeConfig config;
+  config.mode = service::PairingMode::kLive;
+  config.live_max_publish_hz = 50.0;
+  config.publish_every = 100;  // the periodic command at 10 Hz
+  Harness h(config);
+  for (int i = 0; i < 1000; ++i) {
+    h.now += kMs;
+    h.sensor += kMs;
+    h.pub->Publish(h.Estimate());
+    h.node->Tick(h.now);
+  }
+  h.RunMs(0, false);  // drain
+  ASSERT_GE(h.commands.size(), 49u);
+  EXPECT_LE(h.commands.size(), 52u);  // 1 s at 50 Hz (+ the first)
+  for (std::size_t i = 1; i < h.commands.size(); ++i)
+    EXPECT_GE(h.commands[i].stamp_ns - h.commands[i - 1].stamp_ns, 20 * kMs) << i;
+  // The newest estimate of the step that published: its own source stamp.
+  EXPECT_EQ(h.commands.back().source_stamp_ns,
+            h.sensor - 7 * kMs - (h.now - h.commands.back().stamp_ns));
 }
 
 TEST(RetunerNodeConfig, IsValidNamesTheField) {
@@ -279,6 +355,10 @@ TEST(RetunerNodeConfig, IsValidNamesTheField) {
   c.retuner.d_min = -1;
   EXPECT_FALSE(c.IsValid(&why));
   EXPECT_NE(why.find("retuner.d_min"), std::string::npos) << why;
+  c = RetunerNodeConfig{};
+  c.live_max_publish_hz = 2000;  // above the 1 kHz servo rate
+  EXPECT_FALSE(c.IsValid(&why));
+  EXPECT_NE(why.find("live_max_publish_hz = 2000"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -230,12 +230,18 @@ TEST(StiffnessNode, PairingDoesNotDependOnTopicInterleaving) {
   }
 }
 
-TEST(StiffnessNode, HoldsAPostureUntilTheCoactivationStreamPassesItsStamp) {
-  Harness h(StiffnessNodeConfig{}, calibration::LoadCalibration(kCalibration));
+// A valid posture at 2 s (reachable, well-conditioned).
+msg::ArmPosture PostureAt2s() {
   msg::ArmPosture p;
   p.stamp_ns = 2'000'000'000;
   p.q = {3.1, -1.5, 0.1, -1.9, -1.5, 1.5, 0.1};
   p.valid = true;
+  return p;
+}
+
+TEST(StiffnessNode, HoldsAPostureUntilTheCoactivationStreamPassesItsStamp) {
+  Harness h(StiffnessNodeConfig{}, calibration::LoadCalibration(kCalibration));
+  msg::ArmPosture p = PostureAt2s();
   msg::Coactivation early;
   early.stamp_ns = p.stamp_ns - 4'000'000;
   early.p = 0.3;
@@ -256,6 +262,81 @@ TEST(StiffnessNode, HoldsAPostureUntilTheCoactivationStreamPassesItsStamp) {
   const auto out = h.Outputs();
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].p, 0.7);  // latest at or before the posture, not the newest
+}
+
+// mode: live (issue 9 §2): the same situation as above is published at once, with the newest
+// coactivation there is (stamped before or after the posture), bounded by max_coactivation_age_s
+// either way; the numbers are the estimator's for that (q, p).
+TEST(StiffnessNodeLive, PublishesEachPostureAtOnceWithTheNewestCoactivation) {
+  StiffnessNodeConfig config;
+  config.mode = service::PairingMode::kLive;
+  Harness h(config, calibration::LoadCalibration(kCalibration));
+  msg::ArmPosture p = PostureAt2s();
+  msg::Coactivation c;
+  c.stamp_ns = p.stamp_ns - 4'000'000;
+  c.p = 0.3;
+  c.valid = true;
+  h.coact_pub->Publish(c);
+  h.posture_pub->Publish(p);
+  EXPECT_EQ(h.node->ProcessPending(), 1u);  // never waits for the coactivation stream
+  c.stamp_ns = p.stamp_ns + 60'000'000;     // newer than the posture, within 0.1 s
+  c.p = 0.9;
+  h.coact_pub->Publish(c);
+  p.stamp_ns += 20'000'000;
+  h.posture_pub->Publish(p);
+  EXPECT_EQ(h.node->ProcessPending(), 1u);
+  p.stamp_ns += 200'000'000;  // the coactivation stream stopped: 0.16 s old
+  h.posture_pub->Publish(p);
+  EXPECT_EQ(h.node->ProcessPending(), 1u);
+  const auto out = h.Outputs();
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0].p, 0.3);
+  EXPECT_EQ(out[1].p, 0.9);  // the newest, though stamped after the posture
+  EXPECT_FALSE(out[2].valid);
+  const calibration::CalibrationFile cal = calibration::LoadCalibration(kCalibration);
+  stiffness::StiffnessEstimator reference(cal.model, stiffness::Method::kProposed);
+  for (std::size_t i = 0; i < 2; ++i) {
+    stiffness::StiffnessInput in;
+    for (int j = 0; j < 7; ++j) in.q[j] = p.q[static_cast<std::size_t>(j)];
+    in.p = out[i].p;
+    const stiffness::StiffnessEstimate& e = reference.Estimate(in);
+    EXPECT_EQ(out[i].valid, stiffness::StiffnessEstimator::Trusted(e)) << i;
+    for (int r = 0; r < 3; ++r)
+      for (int col = 0; col < 3; ++col)
+        EXPECT_EQ(out[i].k[static_cast<std::size_t>(3 * r + col)], e.k(r, col)) << i;
+  }
+  EXPECT_EQ(h.node->counters().timed_out_pairs, 0u);
+}
+
+// The stream of the determinism test above, in any interleaving: live mode publishes one
+// stiffness per posture as each is taken (none held), each with a coactivation within the bound.
+TEST(StiffnessNodeLive, OnePerPostureWithoutHolding) {
+  std::mt19937_64 rng(4242);
+  const Stream s = MakeStream(60, rng);
+  StiffnessNodeConfig config;
+  config.mode = service::PairingMode::kLive;
+  Harness h(config, calibration::LoadCalibration(kCalibration));
+  std::size_t ic = 0;
+  std::vector<double> newest_p;  // p of the newest coactivation sent before each posture
+  for (const auto& p : s.postures) {
+    // The coactivation stream 30 ms behind the postures: replay mode would hold each posture.
+    while (ic < s.coactivations.size() && s.coactivations[ic].stamp_ns <= p.stamp_ns - 30'000'000)
+      h.coact_pub->Publish(s.coactivations[ic++]);
+    newest_p.push_back(ic == 0 ? 0.0 : s.coactivations[ic - 1].p);
+    h.posture_pub->Publish(p);
+    ASSERT_EQ(h.node->ProcessPending(), 1u);
+  }
+  const auto out = h.Outputs();
+  ASSERT_EQ(out.size(), s.postures.size());
+  int valid = 0;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].stamp_ns, s.postures[i].stamp_ns);
+    EXPECT_EQ(out[i].p, newest_p[i]) << i;
+    valid += out[i].valid;
+  }
+  EXPECT_FALSE(out[0].valid);  // no coactivation yet
+  EXPECT_GT(valid, 50);
+  EXPECT_EQ(h.node->counters().timed_out_pairs, 0u);
 }
 
 TEST(StiffnessNode, ReleasesAfterMaxHoldWhenCoactivationStops) {
