@@ -39,3 +39,5 @@ tonus_integration_test(integration_stall_test stall_test.cpp)
 tonus_integration_test(integration_live_burst_test live_burst_test.cpp)
 target_link_libraries(integration_live_burst_test PRIVATE tonus_emg)
 tonus_integration_test(integration_security_test security_test.cpp)
+# Issue 9 §2: live mode (newest-data pairing, retuner publishing on arrival) against replay mode.
+tonus_integration_test(integration_live_mode_test live_mode_test.cpp)

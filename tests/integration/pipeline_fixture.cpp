@@ -67,6 +67,9 @@ std::vector<std::string> PipelineRun::ServiceArgs(const std::string& name) const
     argv.insert(argv.end(), {"--calibration", deploy + "calibration.yaml"});
   if (name == "damping") argv.insert(argv.end(), {"--table", deploy + "damping_table.yaml"});
   if (IsWired(name)) argv.insert(argv.end(), {"--ready-file", dir_ + "/" + name + ".ready"});
+  if (!options_.mode.empty() &&
+      (name == "posture" || name == "stiffness" || name == "damping" || name == "retuner"))
+    argv.insert(argv.end(), {"--mode", options_.mode});
   return argv;
 }
 
@@ -127,7 +130,7 @@ PipelineRun::PipelineRun(const std::string& name, const PipelineOptions& options
   WaitForFile(dir_ + "/monitor_ready", "tonus-monitor");
   // Lossless: every reader between the services has matched its writer before any data flows
   // (a volatile reader misses what was published before it matched), as tonus-pipeline does.
-  if (options_.lossless)
+  if (options_.lossless || options_.wait_wired)
     for (const auto& s : options_.services)
       if (IsWired(s)) WaitForFile(dir_ + "/" + s + ".ready", "tonus-" + s);
   if (cyclone_) WaitForFile(dir_ + "/cyclone_ready", "cyclone_tap");

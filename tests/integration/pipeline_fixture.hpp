@@ -28,6 +28,11 @@ struct PipelineOptions {
   std::string recording = std::string(TONUS_SOURCE_DIR) + "/replay/data/session-p5p7";
   bool with_cyclone = false;  // also start tests/cyclone_tap (needs a UDP participant profile)
   double replay_speed = 0.0;  // 0 = --max-speed
+  // replay|live: --mode of posture, stiffness, damping and the retuner; "" = their configs'.
+  std::string mode;
+  // Also without lossless: start the replay only once every service's readers have matched
+  // (their --ready-file), so nothing is lost to discovery between the services.
+  bool wait_wired = false;
   // DDS Security: a `tonus-security init` directory; every process (and the test's own status
   // subscriber, as role monitor) runs with --secure DIR in its own role. "" = unsecured.
   std::string secure_dir;
