@@ -71,3 +71,5 @@ set_tests_properties(soak_pipeline_2min PROPERTIES LABELS soak TIMEOUT 420 RUN_S
 tonus_integration_test(integration_multihost_test multihost_test.cpp)
 add_dependencies(integration_multihost_test tonus-linkimpair tonus-dds-ping)
 set_tests_properties(integration_multihost_test PROPERTIES TIMEOUT 600)
+# Issue 9 §2: live mode (newest-data pairing, retuner publishing on arrival) against replay mode.
+tonus_integration_test(integration_live_mode_test live_mode_test.cpp)

@@ -8,4 +8,4 @@ add_executable(tonus-bench bench_main.cpp pipeline_support.cpp lossless_run.cpp 
 target_include_directories(tonus-bench PRIVATE ${PROJECT_SOURCE_DIR} ${orocos_kdl_INCLUDE_DIRS})
 target_compile_options(tonus-bench PRIVATE ${TONUS_WARNINGS} -Wno-conversion)
 target_link_libraries(tonus-bench PRIVATE CLI11::CLI11 tonus_stiffness ${orocos_kdl_LIBRARIES})
-target_link_libraries(tonus-bench PRIVATE tonus_dds tonus_launch yaml-cpp)
+target_link_libraries(tonus-bench PRIVATE tonus_dds tonus_launch tonus_admittance yaml-cpp)

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -31,7 +32,14 @@ bool Exists(const std::string& path) {
 }
 }  // namespace
 
-Pipeline::Pipeline(const PipelineArgs& args, bool lossless, const std::string& dir) {
+namespace {
+bool HasMode(const std::string& name) {
+  return name == "posture" || name == "stiffness" || name == "damping" || name == "retuner";
+}
+}  // namespace
+
+Pipeline::Pipeline(const PipelineArgs& args, bool lossless, const std::string& dir,
+                   const std::string& mode) {
   const std::string config_dir = core::Shipped().config_dir;
   std::vector<std::string> ready_files;
   for (const std::string& name : Names()) {
@@ -49,16 +57,19 @@ Pipeline::Pipeline(const PipelineArgs& args, bool lossless, const std::string& d
     if (name == "calibration")
       argv.insert(argv.end(), {"--calibration", config_dir + "/calibration.yaml"});
     if (name == "damping") argv.insert(argv.end(), {"--table", config_dir + "/damping_table.yaml"});
-    if (lossless) {
-      argv.push_back("--lossless");
-      // The calibration has no pipeline reader; the others are wired before data flows.
-      if (name != "calibration") {
-        ready_files.push_back(dir + "/" + name + ".ready");
-        argv.insert(argv.end(), {"--ready-file", ready_files.back()});
-      }
+    if (lossless) argv.push_back("--lossless");
+    if (!mode.empty() && HasMode(name)) argv.insert(argv.end(), {"--mode", mode});
+    // One directory holds several runs' files: each run's names carry its kind.
+    const std::string run_name =
+        name + (lossless ? "_lossless" : "") + (mode.empty() ? "" : "_" + mode);
+    // The calibration has no pipeline reader; the others are wired before data flows.
+    if (name != "calibration") {
+      ready_files.push_back(dir + "/" + run_name + ".ready");
+      std::remove(ready_files.back().c_str());
+      argv.insert(argv.end(), {"--ready-file", ready_files.back()});
     }
     processes_.emplace_back(
-        name, std::make_unique<launch::ChildProcess>(argv, dir + "/" + name + ".log"));
+        name, std::make_unique<launch::ChildProcess>(argv, dir + "/" + run_name + ".log"));
     if (name == "calibration") std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }
   const auto check_running = [this] {
@@ -66,9 +77,7 @@ Pipeline::Pipeline(const PipelineArgs& args, bool lossless, const std::string& d
       if (!p->Running())
         throw std::runtime_error(p->CommandLine() + " exited at start:\n" + p->Log());
   };
-  if (ready_files.empty()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  } else {
+  {
     launch::WaitUntil(
         [&] {
           for (auto& [name, p] : processes_)

@@ -30,10 +30,14 @@ std::string ShippedBin(const std::string& name);
 // calibration, posture, coactivation, stiffness, damping, retuner.
 class Pipeline {
  public:
-  // Starts every service. Lossless: with --lossless and --ready-file, and returns only when
+  // Starts every service (lossless: with --lossless) with --ready-file, and returns only when
   // every wired service has matched a writer on each of its pipeline readers (docs/dds.md,
-  // "Wired before data"; 90 s at most, then throws naming the services still waiting).
-  Pipeline(const PipelineArgs& args, bool lossless, const std::string& dir);
+  // "Wired before data"; 90 s at most, then throws naming the services still waiting), so no
+  // first sample is lost between the services and runs in both modes start alike.
+  // mode: "" = each service's config (shipped: replay), else replay|live for the services that
+  // pair streams (posture, stiffness, damping, retuner: services/common/pairing_mode.hpp).
+  Pipeline(const PipelineArgs& args, bool lossless, const std::string& dir,
+           const std::string& mode = "");
   // Stops what is still running, downstream first.
   ~Pipeline();
   // Stops one service (SIGTERM); returns its exit code. Unknown name: throws.
