@@ -42,6 +42,4 @@ tonus_integration_test(integration_security_test security_test.cpp)
 # Three hosts as network namespaces (needs root: skips otherwise), tonus-linkimpair between them.
 tonus_integration_test(integration_multihost_test multihost_test.cpp)
 add_dependencies(integration_multihost_test tonus-linkimpair tonus-dds-ping)
-# DISABLED until its first full run: it compiled but the build did not finish on the loaded
-# machine before the session's deadline (issue 9 §3 note). Remove DISABLED after a passing run.
-set_tests_properties(integration_multihost_test PROPERTIES TIMEOUT 600 DISABLED TRUE)
+set_tests_properties(integration_multihost_test PROPERTIES TIMEOUT 600)
