@@ -357,6 +357,12 @@ int MyoNode::Run(service::ShutdownFlag shutdown) {
   DrainEvents();
   FlushHeld(-1);
   ReportStatus(true);
+  // The exiting status is the one subscribers read the session's totals from: give the reliable
+  // writers time to deliver it (and the last samples) before the participant goes away; an
+  // unacknowledged status was lost at exit under load (CI, stop 9).
+  status_pub_->WaitForAcknowledgments(std::chrono::milliseconds(500));
+  emg_pub_->WaitForAcknowledgments(std::chrono::milliseconds(200));
+  imu_pub_->WaitForAcknowledgments(std::chrono::milliseconds(200));
   WriteCsv();
   if (events_dropped_ > 0)
     spdlog::warn("myo: {} events dropped (the worker fell behind by {} events)", events_dropped_,
