@@ -2,6 +2,7 @@
 tonus_library(NAME tonus_dds
   SOURCES config.cpp transport.cpp cdr.cpp convert.cpp in_memory_transport.cpp
           fastdds_transport.cpp fastdds_log.cpp ping.cpp domain_lease.cpp
+          network_interfaces.cpp
   DEPS tonus_messages tonus_idl_fastdds fastrtps fastcdr Threads::Threads)
 
 # tonus-dds-ping (build/bin): one-hop round-trip latency, spawns its own pong peer.
@@ -22,6 +23,7 @@ endfunction()
 tonus_dds_gtest(dds_cdr_test cdr_test.cpp)
 tonus_dds_gtest(dds_transport_test transport_test.cpp)
 tonus_dds_gtest(dds_raw_subscriber_test raw_subscriber_test.cpp)
+tonus_dds_gtest(dds_network_interfaces_test network_interfaces_test.cpp)
 # Destroying a transport before its endpoints: no invalid access (valgrind memcheck).
 find_program(VALGRIND_EXECUTABLE valgrind)
 if(VALGRIND_EXECUTABLE)
@@ -44,6 +46,7 @@ unset(CMAKE_REQUIRED_LINK_OPTIONS)
 if(TONUS_HAS_ASAN)
   add_executable(dds_transport_destroy_order_asan transport_test.cpp config.cpp transport.cpp
                  cdr.cpp convert.cpp in_memory_transport.cpp fastdds_transport.cpp fastdds_log.cpp
+                 network_interfaces.cpp
                  domain_lease.cpp)
   target_compile_options(dds_transport_destroy_order_asan PRIVATE ${TONUS_WARNINGS}
                          -fsanitize=address -fno-omit-frame-pointer -O1 -g)

@@ -95,6 +95,9 @@ bool DdsConfig::IsValid(std::string* why) const {
                   "' is set but dds.transport = shm: the server is reached over UDP (transport "
                   "udp or both)");
   }
+  if (!(network_wait_s >= 0.0 && network_wait_s <= 600.0))
+    return fail("dds.network_wait_s = " + std::to_string(network_wait_s) +
+                " must be in [0, 600] s");
   if (discovery_server_id < 0 || discovery_server_id > 255)
     return fail("dds.discovery_server_id = " + std::to_string(discovery_server_id) +
                 " must be in 0..255");

@@ -88,6 +88,12 @@ struct DdsConfig {
   // both or a profile with UDP (shm alone cannot reach the server).
   std::string discovery_server;
   int discovery_server_id = 0;  // the server's -i of `fastdds discovery`: its GUID prefix, 0..255
+  // s, 0..600. A client of a discovery server on another host (not 127.x) waits this long at
+  // start for a running, non-loopback network interface, then refuses to start: Fast DDS reads
+  // the interfaces once, and a participant created while only loopback runs announces 127.0.0.1
+  // and is never reachable (a service started by boot before the network, or in a namespace
+  // whose link is still coming up). network_interfaces.hpp.
+  double network_wait_s = 10.0;
 
   bool IsValid(std::string* why) const;
 };

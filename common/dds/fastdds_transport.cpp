@@ -43,6 +43,7 @@
 #include "RobotState_PubSubTypes.h"
 #include "dds/convert.hpp"
 #include "dds/fastdds_log.hpp"
+#include "dds/network_interfaces.hpp"
 
 namespace tonus::dds {
 
@@ -134,6 +135,24 @@ void ApplyDiscoveryServer(const DdsConfig& config, fdds::DomainParticipantQos* p
   discovery.m_DiscoveryServers.push_back(server);
 }
 
+// A client of a server on another host needs an interface that host can reach before its
+// participant exists (network_interfaces.hpp): waits for one, or throws naming what runs.
+double WaitForNetworkOfRemoteServer(const DdsConfig& config) {
+  if (config.discovery_server.empty() || config.transport == TransportKind::kShm) return 0.0;
+  DiscoveryServerAddress address;
+  if (!ParseDiscoveryServer(config.discovery_server, &address).empty()) return 0.0;
+  if (address.ip.rfind("127.", 0) == 0) return 0.0;  // the server is on this host
+  const NetworkWait wait = WaitForReachableInterface(config.network_wait_s);
+  if (!wait.reachable)
+    throw std::runtime_error(
+        "DDS: no network interface is up after waiting " + std::to_string(config.network_wait_s) +
+        " s (dds.network_wait_s) for the discovery server " + config.discovery_server +
+        " on another host: " + Describe(wait.interfaces) +
+        ". A participant created now would announce only 127.0.0.1 and stay unreachable; start "
+        "after the network is online (systemd: After=network-online.target)");
+  return wait.waited_s;
+}
+
 }  // namespace
 
 // The participant and what its endpoints need. Shared (shared_ptr) by the transport and every
@@ -141,6 +160,7 @@ void ApplyDiscoveryServer(const DdsConfig& config, fdds::DomainParticipantQos* p
 // transport and endpoints can leave an endpoint with a deleted writer/reader factory.
 struct FastDdsTransport::Impl {
   DdsConfig config;
+  double network_waited_s = 0.0;
   std::shared_ptr<TransportState> state;
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
@@ -561,6 +581,7 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
   }
   if (!config.security_dir.empty()) ApplySecurity(config, &pqos);
   if (!config.discovery_server.empty()) ApplyDiscoveryServer(config, &pqos);
+  impl_->network_waited_s = WaitForNetworkOfRemoteServer(config);
   impl_->participant = factory->create_participant(config.domain_id, pqos);
   if (impl_->participant == nullptr)
     throw std::runtime_error(
@@ -587,6 +608,7 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
 FastDdsTransport::~FastDdsTransport() = default;
 
 const DdsConfig& FastDdsTransport::config() const { return impl_->config; }
+double FastDdsTransport::network_waited_s() const { return impl_->network_waited_s; }
 
 #define TONUS_DDS_DEFINE_FAST_FACTORY(T)                                    \
   std::unique_ptr<Publisher<msg::T>> FastDdsTransport::DoCreatePublisher(   \

@@ -18,10 +18,14 @@ class FastDdsTransport final : public Transport {
   // Loads config.profiles_xml (once per process), creates the participant from
   // config.participant_profile on config.domain_id, applies config.transport and the interface
   // whitelist. Throws std::runtime_error naming file, profile and domain on failure.
+  // A client of a discovery server on another host first waits up to config.network_wait_s for
+  // a running, non-loopback interface, and throws naming the interfaces if none comes up.
   explicit FastDdsTransport(const DdsConfig& config);
   ~FastDdsTransport() override;
 
   const DdsConfig& config() const;
+  // s spent waiting for the network before the participant was created (0: not needed or ready).
+  double network_waited_s() const;
 
   // A raw reader (dds/raw_subscriber.hpp) of options.topic whose samples go to `queue` (shared
   // by any number of raw readers). Throws naming topic, type and profile. Not for a type this

@@ -16,6 +16,7 @@
 #include "core/layout.hpp"
 #include "core/version.hpp"
 #include "dds/fastdds_transport.hpp"
+#include "dds/network_interfaces.hpp"
 
 namespace tonus::service {
 namespace {
@@ -57,6 +58,7 @@ dds::DdsConfig ServiceContext::MakeDdsConfig() const {
   if (!flags_.secure_dir.empty()) config.security_dir = flags_.secure_dir;
   if (!flags_.role.empty()) config.security_role = flags_.role;
   if (!flags_.discovery_server.empty()) config.discovery_server = flags_.discovery_server;
+  if (flags_.network_wait_s >= 0.0) config.network_wait_s = flags_.network_wait_s;
   if (flags_.domain_id >= 0) config.domain_id = flags_.domain_id;
   if (!flags_.profiles_xml.empty()) config.profiles_xml = flags_.profiles_xml;
   if (!flags_.participant_profile.empty()) config.participant_profile = flags_.participant_profile;
@@ -84,6 +86,14 @@ std::unique_ptr<dds::Transport> ServiceContext::MakeTransport() const {
     spdlog::info("dds: secured as role '{}' ({}/{}/)", config.security_role, config.security_dir,
                  config.security_role);
   auto transport = std::make_unique<dds::FastDdsTransport>(config);
+  // What Fast DDS announces to other hosts is read from these, once, at creation.
+  if (config.transport != dds::TransportKind::kShm &&
+      (!config.discovery_server.empty() || config.transport != dds::TransportKind::kProfile))
+    spdlog::info(
+        "dds: IPv4 interfaces at start: {}{}", dds::Describe(dds::Ipv4Interfaces()),
+        transport->network_waited_s() > 0.0
+            ? fmt::format(" (waited {:.2f} s for one to be up)", transport->network_waited_s())
+            : std::string());
   transports_->push_back(transport->state());
   if (!*status_)
     *status_ = std::make_unique<StatusReporter>(name_, *transport, *transports_, node_counts_);
@@ -194,6 +204,13 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
             return error.empty() ? error : "--discovery-server " + error;
           },
           "ADDR[:PORT]"));
+  app.add_option("--network-wait", flags.network_wait_s,
+                 "s, 0..600: with a --discovery-server on another host, how long to wait at start "
+                 "for a network interface that is up before refusing to start (Fast DDS reads the "
+                 "interfaces once; created on loopback alone, the participant would stay "
+                 "unreachable) (default: 10)")
+      ->type_name("S")
+      ->check(CLI::Range(0.0, 600.0));
   if (add_flags) add_flags(app);
   try {
     app.parse(argc, argv);

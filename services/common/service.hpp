@@ -64,6 +64,7 @@ struct ServiceFlags {
   // --discovery-server ADDR[:PORT]: a client of that Fast DDS Discovery Server (overrides
   // TONUS_DISCOVERY_SERVER); "" = keep
   std::string discovery_server;
+  double network_wait_s = -1.0;  // --network-wait S (dds.network_wait_s); < 0 = keep (10 s)
 };
 
 class ServiceContext {

@@ -70,11 +70,10 @@ set_tests_properties(soak_pipeline_2min PROPERTIES LABELS soak TIMEOUT 420 RUN_S
 # Three hosts as network namespaces (needs root: skips otherwise), tonus-linkimpair between them.
 tonus_integration_test(integration_multihost_test multihost_test.cpp)
 add_dependencies(integration_multihost_test tonus-linkimpair tonus-dds-ping)
-# DISABLED: on the merged tree (stop 9) its SetUp fails deterministically: the wearable host's
-# writers (posture, coactivation) are never matched by the estimation and robot hosts (stiffness,
-# damping and the monitor write no ready file), while estimation <-> robot matches. It passed on
-# its own branch (i9hosts, two runs); which merged change breaks it is not found yet (issue 9).
-# Run it by hand: build/tests/integration_multihost_test (root).
-set_tests_properties(integration_multihost_test PROPERTIES TIMEOUT 600 DISABLED TRUE)
+# It failed now and then (stop 9: disabled) when the wearable host's services were created while
+# its link was not yet RUNNING: Fast DDS reads the interfaces once, and they announced 127.0.0.1
+# to the server for good. A client of a remote server now waits for its network
+# (dds.network_wait_s; AServiceStartedBeforeItsLinkIsUpJoinsOnceItIs tests exactly that).
+set_tests_properties(integration_multihost_test PROPERTIES TIMEOUT 600)
 # Issue 9 §2: live mode (newest-data pairing, retuner publishing on arrival) against replay mode.
 tonus_integration_test(integration_live_mode_test live_mode_test.cpp)

@@ -19,8 +19,10 @@
 #include <memory>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include "core/csv.hpp"
+#include "dds/domain_lease.hpp"
 #include "pipeline_fixture.hpp"
 #include "recording/myo_csv.hpp"
 #include "recording/robot_state_csv.hpp"
@@ -180,16 +182,7 @@ PipelineOptions ThreeHostOptions(const Hosts& hosts) {
 // A monitor CSV without the arrival time (column 3, this run's clock), rows sorted: what the
 // install test compares.
 std::vector<std::string> Estimates(const std::string& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  std::vector<std::string> rows;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    const std::size_t a = line.find(',');
-    const std::size_t b = a == std::string::npos ? a : line.find(',', a + 1);
-    const std::size_t c = b == std::string::npos ? b : line.find(',', b + 1);
-    rows.push_back(c == std::string::npos ? line : line.substr(0, b) + line.substr(c));
-  }
+  std::vector<std::string> rows = MonitorRowsWithoutArrival(csv);
   std::sort(rows.begin(), rows.end());
   return rows;
 }
@@ -337,8 +330,15 @@ TEST_F(MultiHost, ThreeHostsThroughTheDiscoveryServerGiveTheSingleHostEstimates)
     SCOPED_TRACE(t);
     ASSERT_GT(single_[t].size(), 100u) << "the single-host run recorded too few rows";
     ASSERT_EQ(plain_[t].size(), single_[t].size());
+    std::size_t differ = 0, first = 0, last = 0;
     for (std::size_t i = 0; i < single_[t].size(); ++i)
-      ASSERT_EQ(plain_[t][i], single_[t][i]) << "row " << i;
+      if (plain_[t][i] != single_[t][i]) {
+        if (differ++ == 0) first = i;
+        last = i;
+      }
+    EXPECT_EQ(differ, 0u) << "rows differ, sorted rows " << first << ".." << last << " of "
+                          << single_[t].size() << "; the first: three hosts '" << plain_[t][first]
+                          << "' vs single host '" << single_[t][first] << "'";
   }
   ASSERT_GT(plain_ping_.received, 0) << "best-effort ping across the router";
   std::printf("multihost: one hop across the router (no impairment): p50 %.1f us one-way\n",
@@ -388,11 +388,80 @@ TEST_F(MultiHost, TheRetunersMarginReflectsTheMeasuredLinkDelay) {
     extra_ms.push_back(1e3 * (t0 * (m0 + factor) / (m + factor) - t0));
   const double most = *std::max_element(extra_ms.begin(), extra_ms.end());
   EXPECT_GE(most, 4.9) << "the check never used the relay's 5 ms";
-  EXPECT_LE(most, 60.0) << "a measured delay far beyond the link's";
+  // Above the link's 5 ms is real too: the age includes the real-time replay's and the
+  // retuner's scheduling, tens of ms on a loaded 2-core host (70-197 ms seen with other builds
+  // running). What must hold is the estimator's cap: an older robot state is not a link delay.
+  const double cap_ms =
+      1e3 * YAML::LoadFile(std::string(TONUS_SOURCE_DIR) +
+                           "/deploy/config/retuner.yaml")["link_delay"]["max_plausible_s"]
+                .as<double>();
+  EXPECT_LE(most, cap_ms + 0.5 + 1e-6) << "a delay above link_delay.max_plausible_s was used";
   std::printf(
       "multihost: the retuner's check used up to %.2f ms on top of the configured %.1f "
       "ms (%zu startup commands)\n",
       most, t0 * 1e3, extra_ms.size());
+}
+
+// A participant reads the interfaces once, when it is created. Started while its link is still
+// down (a service started by boot before the network, a namespace still being wired), it waits
+// for the link (dds.network_wait_s) instead of announcing 127.0.0.1 to the server and staying
+// unreachable for good. The pong is started on a host whose only link is down, the link comes up
+// 1.5 s later, and the ping from the server's host must get its round trips back.
+TEST_F(MultiHost, AServiceStartedBeforeItsLinkIsUpJoinsOnceItIs) {
+  const std::string a = kPrefix + std::to_string(::getpid()) + "la";
+  const std::string b = kPrefix + std::to_string(::getpid()) + "lb";
+  struct Remove {
+    std::string a, b;
+    ~Remove() {
+      Sh("ip netns del " + b);
+      Sh("ip netns del " + a);
+    }
+  } remove{a, b};
+  MustSh("ip netns add " + a);
+  MustSh("ip netns add " + b);
+  MustSh("ip link add vlate netns " + a + " type veth peer name eth0 netns " + b);
+  MustSh("ip -n " + a + " addr add 10.93.0.1/24 dev vlate");
+  MustSh("ip -n " + a + " link set vlate up");
+  MustSh("ip -n " + a + " link set lo up");
+  MustSh("ip -n " + b + " addr add 10.93.0.2/24 dev eth0");  // eth0 stays down for now
+  MustSh("ip -n " + b + " link set lo up");
+  const std::string dir = launch::MakeTempDir("multihost_late_link");
+  const int domain = dds::TestDomain(15);  // the pipeline runs above take the first offsets
+  launch::ChildProcess server(
+      InNetns(a, {kDiscoveryServer, "-i", "0", "-l", "10.93.0.1", "-p", "11811"}),
+      dir + "/discovery.log");
+  const std::vector<std::string> common = {"--domain",           std::to_string(domain),
+                                           "--discovery-server", "10.93.0.1:11811",
+                                           "--profile",          "tonus_sensor_robot"};
+  std::vector<std::string> pong = {launch::Bin("tonus-dds-ping"), "--role", "pong"};
+  pong.insert(pong.end(), common.begin(), common.end());
+  launch::ChildProcess pong_process(InNetns(b, pong), dir + "/pong.log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_TRUE(pong_process.Running()) << "the pong gave up before its link came up:\n"
+                                      << pong_process.Log();
+  MustSh("ip -n " + b + " link set eth0 up");
+  std::vector<std::string> ping = {launch::Bin("tonus-dds-ping"),
+                                   "--role",
+                                   "ping",
+                                   "--samples",
+                                   "100",
+                                   "--warmup",
+                                   "10",
+                                   "--period-ms",
+                                   "2"};
+  ping.insert(ping.end(), common.begin(), common.end());
+  launch::ChildProcess ping_process(InNetns(a, ping), dir + "/ping.log");
+  const auto code = ping_process.Wait(std::chrono::seconds(90));
+  pong_process.Stop(std::chrono::seconds(5));
+  StopDiscoveryServer(&server);
+  ASSERT_TRUE(code.has_value()) << "ping did not finish";
+  ASSERT_EQ(*code, 0) << ping_process.Log() << "\n---- pong\n" << pong_process.Log();
+  std::smatch m;
+  const std::string log = ping_process.Log();
+  ASSERT_TRUE(std::regex_search(log, m, std::regex("sent (\\d+) received (\\d+)"))) << log;
+  EXPECT_EQ(std::stoi(m[1].str()), 100);
+  EXPECT_GE(std::stoi(m[2].str()), 50) << "the late host's pong was unreachable:\n" << log;
+  launch::RemoveTree(dir);
 }
 
 }  // namespace

@@ -51,6 +51,20 @@ std::vector<std::string> CommonArgs(const PipelineOptions& options) {
   return args;
 }
 
+std::vector<std::string> MonitorRowsWithoutArrival(const std::string& csv) {
+  std::ifstream in(csv);
+  std::vector<std::string> rows;
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    const std::size_t a = line.find(',');
+    const std::size_t b = a == std::string::npos ? a : line.find(',', a + 1);
+    const std::size_t c = b == std::string::npos ? b : line.find(',', b + 1);
+    rows.push_back(c == std::string::npos ? line : line.substr(0, b) + line.substr(c));
+  }
+  return rows;
+}
+
 std::vector<std::string> InNetns(const std::string& netns, std::vector<std::string> argv) {
   if (netns.empty()) return argv;
   std::string ip = "/usr/sbin/ip";  // iproute2; /sbin/ip on systems without a merged /usr

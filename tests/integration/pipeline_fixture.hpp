@@ -102,6 +102,9 @@ class PipelineRun {
 };
 
 std::vector<std::string> CommonArgs(const PipelineOptions& options);
+// The data rows of a monitor CSV (docs/monitor.md) without its third column, the arrival time
+// (this run's clock): what two runs of the same recording must agree on, in file order.
+std::vector<std::string> MonitorRowsWithoutArrival(const std::string& csv);
 // argv run in the network namespace `netns` (`ip netns exec NETNS ...`: the pid stays the
 // program's), unchanged when netns is "".
 std::vector<std::string> InNetns(const std::string& netns, std::vector<std::string> argv);

@@ -19,21 +19,6 @@ namespace {
 
 const char* const kTopics[] = {"posture", "coactivation", "stiffness", "impedance"};
 
-// Data lines of a monitor CSV (the header dropped) without the 3rd field (arrival_ns).
-std::vector<std::string> RowsWithoutArrival(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::string> rows;
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    const std::size_t a = line.find(',');
-    const std::size_t b = a == std::string::npos ? a : line.find(',', a + 1);
-    const std::size_t c = b == std::string::npos ? b : line.find(',', b + 1);
-    rows.push_back(c == std::string::npos ? line : line.substr(0, b) + line.substr(c));
-  }
-  return rows;
-}
-
 struct RunRows {
   std::vector<std::vector<std::string>> rows;  // per kTopics entry
   int replay_code = -1;
@@ -47,7 +32,8 @@ RunRows RunOnce(const std::string& name, double speed) {
   RunRows out;
   out.replay_code = run.Replay();
   run.StopSubscribers();
-  for (const char* topic : kTopics) out.rows.push_back(RowsWithoutArrival(run.MonitorCsv(topic)));
+  for (const char* topic : kTopics)
+    out.rows.push_back(MonitorRowsWithoutArrival(run.MonitorCsv(topic)));
   const std::vector<std::string> bad = run.Finish();
   for (const auto& b : bad) ADD_FAILURE() << name << ": process did not exit cleanly: " << b;
   out.logs = run.Logs();
