@@ -83,17 +83,19 @@ inline bool MsgTypeFromName(std::string_view name, MsgType* out) {
 }
 
 // The plain-message type of a Tonus topic name ("rt/tonus/myo/emg", "/tonus/myo/emg" or
-// "myo/emg"); false for another name. *dds_topic gets the DDS form.
+// "myo/emg", also in a cell: "/cell2/tonus/myo/emg"); false for another name. *dds_topic gets
+// the DDS form of the default cell (the replay publishes into its own --cell).
 inline bool TonusTopic(std::string_view name, MsgType* type, std::string* dds_topic) {
   std::string full(name);
   if (full.rfind("rt/", 0) != 0) {
-    if (full.rfind("/tonus/", 0) == 0)
+    if (full.rfind("/", 0) == 0)
       full = "rt" + full;
     else if (full.rfind("tonus/", 0) == 0)
       full = "rt/" + full;
     else
       full = "rt/tonus/" + full;
   }
+  full = msg::BaseTopic(full);
 #define TONUS_REPLAY_FROM_TOPIC(T)                  \
   if (full == msg::MessageTraits<msg::T>::kTopic) { \
     if (type) *type = MsgType::k##T;                \

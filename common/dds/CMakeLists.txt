@@ -21,6 +21,7 @@ function(tonus_dds_gtest name)
 endfunction()
 tonus_dds_gtest(dds_cdr_test cdr_test.cpp)
 tonus_dds_gtest(dds_transport_test transport_test.cpp)
+tonus_dds_gtest(dds_cell_test cell_transport_test.cpp)
 # Destroying a transport before its endpoints: no invalid access (valgrind memcheck).
 find_program(VALGRIND_EXECUTABLE valgrind)
 if(VALGRIND_EXECUTABLE)

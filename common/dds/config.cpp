@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "messages/cell.hpp"
+
 namespace tonus::dds {
 
 TransportKind ParseTransportKind(const std::string& text) {
@@ -88,6 +90,11 @@ bool DdsConfig::IsValid(std::string* why) const {
         return fail("dds.security_role = '" + security_role +
                     "' must be a role name (a-z, 0-9, '-', '_'), e.g. posture or observer");
   }
+  if (const std::string bad = msg::CheckCellId(cell); !bad.empty()) return fail("dds.cell: " + bad);
+  if (!cell.empty() && !security_dir.empty())
+    return fail("dds.cell = '" + cell + "' with dds.security_dir = '" + security_dir +
+                "': the permissions of tonus-security grant the default topic names only, not "
+                "a cell's (docs/security.md)");
   return true;
 }
 

@@ -66,6 +66,10 @@ struct DdsConfig {
   // of security_dir/<role>/ (kSecurityFiles), on top of whatever profile and transport are set.
   std::string security_dir;
   std::string security_role;  // e.g. "posture", "replay", "observer"; needed with security_dir
+  // The cell (messages/cell.hpp; docs/dds.md, "Cells") of every endpoint of the participant:
+  // its Tonus topics become "rt/<cell>/tonus/...". "" = the default names. Not with security:
+  // the permissions of tonus-security name the default topics.
+  std::string cell;
 
   bool IsValid(std::string* why) const;
 };

@@ -348,6 +348,7 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
   CheckSecurityFiles(config);
   impl_->config = config;
   impl_->state = state();
+  set_cell(config.cell);
   LoadProfilesOnce(config.profiles_xml);
   InstallFastDdsLogOnce();
   auto* factory = fdds::DomainParticipantFactory::get_instance();

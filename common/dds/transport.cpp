@@ -4,7 +4,8 @@
 
 namespace tonus::dds {
 
-bool IsSensorTopic(std::string_view topic) {
+bool IsSensorTopic(std::string_view name) {
+  const std::string topic = msg::BaseTopic(name);
   return topic == msg::kTopicEmg || topic == msg::kTopicImu || topic == msg::kTopicRobotState;
 }
 

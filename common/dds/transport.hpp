@@ -15,12 +15,15 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "dds/bounded_queue.hpp"
 #include "dds/cdr.hpp"
+#include "messages/cell.hpp"
 #include "messages/messages.hpp"
 #include "messages/topics.hpp"
 
@@ -139,9 +142,9 @@ struct TransportCounters {
   std::string ToString() const;  // "published N (failed F), received R (dropped D), ..."
 };
 
-// The sensor inputs (rt/tonus/myo/emg, rt/tonus/myo/imu, rt/tonus/robot/state): their writer
-// (replay, acquisition, the robot) is started last or lives outside the pipeline, and the replay
-// waits for its readers itself (--wait-subscribers); readiness does not wait for them.
+// The sensor inputs (rt/tonus/myo/emg, rt/tonus/myo/imu, rt/tonus/robot/state, in any cell): their
+// writer (replay, acquisition, the robot) is started last or lives outside the pipeline, and the
+// replay waits for its readers itself (--wait-subscribers); readiness does not wait for them.
 bool IsSensorTopic(std::string_view topic);
 
 // What a transport shares with its endpoints: the activity signal, the status-event queue and
@@ -195,13 +198,19 @@ class Recorder {
 };
 
 struct EndpointOptions {
-  std::string topic;                          // empty = MessageTraits<Msg>::kTopic
+  // empty = MessageTraits<Msg>::kTopic. A Tonus topic is put in the endpoint's cell whatever
+  // cell the name has (a bag recorded in cell a replays into the replay's own cell); topic()
+  // of the endpoint is then the name on the wire.
+  std::string topic;
   std::string profile;                        // QoS profile name; empty = DefaultProfile<Msg>()
   std::size_t queue_capacity = 256;           // subscriber queue, samples
   Overflow overflow = Overflow::kDropOldest;  // what a full subscriber queue drops
   // false: the endpoint's samples stay out of the transport's totals (TransportCounters). For
   // the status topic, which reports those totals: its own traffic would change what it reports.
   bool counted = true;
+  // The cell (messages/cell.hpp) of this endpoint; unset = the transport's (Transport::cell()).
+  // Lets one process see several cells on one participant (tonus-monitor --cells).
+  std::optional<std::string> cell = std::nullopt;
 };
 
 // Serialization tap shared by publishers and subscribers when a Recorder is set.
@@ -413,6 +422,15 @@ class Transport {
   const std::shared_ptr<TransportState>& state() const { return state_; }
   // Endpoints created AFTER this call hand their samples to recorder (not owned; nullptr = off).
   void set_recorder(Recorder* recorder) { recorder_ = recorder; }
+  // The cell every endpoint created AFTER this call is in, unless its options name one: its
+  // Tonus topics get the namespace "rt/<cell>/tonus/..." (docs/dds.md, "Cells"). "" = the
+  // default names. Throws std::invalid_argument for an invalid id (msg::CheckCellId).
+  void set_cell(const std::string& cell) {
+    if (const std::string why = msg::CheckCellId(cell); !why.empty())
+      throw std::invalid_argument(why);
+    cell_ = cell;
+  }
+  const std::string& cell() const { return cell_; }
 
   // Pushes an event (implementations, and tests of nodes through InMemoryTransport).
   void PostEvent(StatusKind kind, std::string_view topic, int32_t total_count,
@@ -431,12 +449,16 @@ class Transport {
 
  private:
   template <class Msg>
-  static void Complete(EndpointOptions* o) {
+  void Complete(EndpointOptions* o) const {
     if (o->topic.empty()) o->topic = std::string(msg::MessageTraits<Msg>::kTopic);
+    // The one place a cell turns into topic names: every node, the status reporter, the replay
+    // and the monitor create their endpoints here.
+    o->topic = msg::CellTopic(o->cell ? *o->cell : cell_, msg::BaseTopic(o->topic));
     if (o->profile.empty()) o->profile = DefaultProfile<Msg>();
   }
   std::shared_ptr<TransportState> state_;
   Recorder* recorder_ = nullptr;
+  std::string cell_;
 };
 
 int64_t SteadyNowNs() noexcept;

@@ -16,6 +16,7 @@
 #include "core/layout.hpp"
 #include "core/version.hpp"
 #include "dds/fastdds_transport.hpp"
+#include "messages/cell.hpp"
 
 namespace tonus::service {
 namespace {
@@ -60,6 +61,10 @@ dds::DdsConfig ServiceContext::MakeDdsConfig() const {
   if (!flags_.profiles_xml.empty()) config.profiles_xml = flags_.profiles_xml;
   if (!flags_.participant_profile.empty()) config.participant_profile = flags_.participant_profile;
   if (flags_.transport != "profile") config.transport = dds::ParseTransportKind(flags_.transport);
+  if (!flags_.cell.empty()) {
+    config.cell = flags_.cell;  // every endpoint's topic gets the namespace (dds/transport.hpp)
+    config.participant_name += "_" + flags_.cell;
+  }
   // Lossless: a subscriber stalled for seconds must hold the writers back, not be dropped when
   // the 3 s discovery lease of the profiles expires, nor have its shared-memory ports given up
   // by Fast DDS's 1 s watchdog (docs/dds.md, "Stalled subscribers").
@@ -175,6 +180,12 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
                  "security role whose files --secure reads (default: " + name +
                      "; e.g. observer for a read-only monitor)")
       ->type_name("ROLE");
+  app.add_option("--cell", flags.cell,
+                 "operator/robot cell: every topic in the namespace rt/ID/tonus/... (ROS 2: "
+                 "/ID/tonus/...), so several pipelines share one domain (docs/dds.md, Cells; "
+                 "default: none, the names rt/tonus/...)")
+      ->type_name("ID")
+      ->check(CLI::Validator([](std::string& text) { return msg::CheckCellId(text); }, "ID"));
   if (add_flags) add_flags(app);
   try {
     app.parse(argc, argv);

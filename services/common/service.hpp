@@ -61,6 +61,8 @@ struct ServiceFlags {
                            // inputs); only nodes that report node counts write it
   std::string secure_dir;  // --secure: DDS Security files (tonus-security init); "" = off
   std::string role;        // --role: whose files in secure_dir (default: the service's name)
+  std::string cell;        // --cell: the cell whose topics this process uses (rt/<cell>/tonus/...);
+                           // "" = the default names (docs/dds.md, "Cells")
 };
 
 class ServiceContext {
