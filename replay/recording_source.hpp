@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "dds/cdr.hpp"
+#include "messages/cell.hpp"
 #include "messages/messages.hpp"
 #include "messages/topics.hpp"
 #include "recording/bag.hpp"
