@@ -21,7 +21,10 @@ bool Exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0;
 }
 
-// Lines in a CSV file (the header included); the monitor writes one line per sample.
+int g_next_domain_offset = 0;  // each run of a test process gets its own leased domain
+
+}  // namespace
+
 std::size_t Lines(const std::string& path) {
   std::ifstream in(path);
   std::size_t n = 0;
@@ -29,10 +32,6 @@ std::size_t Lines(const std::string& path) {
   while (std::getline(in, line)) ++n;
   return n;
 }
-
-int g_next_domain_offset = 0;  // each run of a test process gets its own leased domain
-
-}  // namespace
 
 std::vector<std::string> CommonArgs(const PipelineOptions& options) {
   std::vector<std::string> args = {"--domain",
@@ -43,6 +42,7 @@ std::vector<std::string> CommonArgs(const PipelineOptions& options) {
                                    "info"};
   if (options.lossless) args.push_back("--lossless");
   if (!options.secure_dir.empty()) args.insert(args.end(), {"--secure", options.secure_dir});
+  if (!options.cell.empty()) args.insert(args.end(), {"--cell", options.cell});
   return args;
 }
 
@@ -101,6 +101,7 @@ PipelineRun::PipelineRun(const std::string& name, const PipelineOptions& options
   dds_config.profiles_xml = std::string(TONUS_SOURCE_DIR) + "/deploy/qos/tonus_profiles.xml";
   dds_config.participant_profile = options_.participant_profile;
   dds_config.participant_name = "tonus_test_status";
+  dds_config.cell = options_.cell;
   // Created before any process, so it creates the host's shared discovery port: with the
   // default 1 s healthy check, Fast DDS would give up the ports of a stalled subscriber.
   if (options_.lossless) dds::MakeLossless(&dds_config);

@@ -31,6 +31,8 @@ struct PipelineOptions {
   // DDS Security: a `tonus-security init` directory; every process (and the test's own status
   // subscriber, as role monitor) runs with --secure DIR in its own role. "" = unsecured.
   std::string secure_dir;
+  // --cell of every process (and of the test's own status subscriber); "" = the default names.
+  std::string cell;
 };
 
 class PipelineRun {
@@ -90,5 +92,7 @@ class PipelineRun {
 };
 
 std::vector<std::string> CommonArgs(const PipelineOptions& options);
+// Lines in a file (a monitor CSV: the header and one line per sample).
+std::size_t Lines(const std::string& path);
 
 }  // namespace tonus::testing

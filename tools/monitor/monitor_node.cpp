@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "core/csv.hpp"
+#include "messages/cell.hpp"
 
 namespace tonus::monitor {
 namespace {
@@ -25,6 +26,15 @@ std::string Columns(const std::string& prefix, const char* const* names, int n) 
   return s;
 }
 
+// The service's endpoint options for Msg (lossless or live), in `cell` when it is set.
+template <class Msg>
+dds::EndpointOptions CellEndpoint(const service::ServiceContext& context,
+                                  const std::optional<std::string>& cell, std::size_t depth) {
+  dds::EndpointOptions o = context.Endpoint<Msg>(depth);
+  o.cell = cell;
+  return o;
+}
+
 const char* const kMatrixNames[9] = {"xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"};
 
 void Open(std::ofstream* out, const std::string& path, const std::string& header) {
@@ -35,11 +45,11 @@ void Open(std::ofstream* out, const std::string& path, const std::string& header
 
 }  // namespace
 
-MonitorNode::MonitorNode(const MonitorOptions& options, dds::Transport& transport,
-                         const service::ServiceContext& context)
-    : options_(options), transport_(transport), domain_(context.MakeDdsConfig().domain_id) {
-  ::mkdir(options_.output_dir.c_str(), 0755);
-  const std::string dir = options_.output_dir + "/";
+MonitorNode::MonitorNode(std::string output_dir, dds::Transport& transport,
+                         const service::ServiceContext& context, std::optional<std::string> cell)
+    : output_dir_(std::move(output_dir)), cell_(cell ? *cell : transport.cell()) {
+  ::mkdir(output_dir_.c_str(), 0755);
+  const std::string dir = output_dir_ + "/";
   const std::string stamps = "stamp_ns,source_stamp_ns,arrival_ns";
   Open(&posture_csv_, dir + "posture.csv",
        stamps + ",q1,q2,q3,q4,q5,q6,q7,alpha,wx,wy,wz,flags,valid");
@@ -59,21 +69,22 @@ MonitorNode::MonitorNode(const MonitorOptions& options, dds::Transport& transpor
        "arrival_ns,stamp_ns,process,pid,seq,uptime_s,exiting,exit_code,published,publish_failed,"
        "received,dropped,sample_lost,unmatched,listener_errors,events_dropped,inputs,outputs,"
        "invalid,failures");
-  node_counts_ = &context.node_counts();
   const std::size_t depth = 4096;
-  posture_ = transport_.CreateSubscriber<msg::ArmPosture>(context.Endpoint<msg::ArmPosture>(depth));
-  coactivation_ =
-      transport_.CreateSubscriber<msg::Coactivation>(context.Endpoint<msg::Coactivation>(depth));
-  stiffness_ =
-      transport_.CreateSubscriber<msg::ArmStiffness>(context.Endpoint<msg::ArmStiffness>(depth));
-  impedance_ =
-      transport_.CreateSubscriber<msg::ArmImpedance>(context.Endpoint<msg::ArmImpedance>(depth));
-  admittance_ = transport_.CreateSubscriber<msg::AdmittanceCommand>(
-      context.Endpoint<msg::AdmittanceCommand>(depth));
+  posture_ = transport.CreateSubscriber<msg::ArmPosture>(
+      CellEndpoint<msg::ArmPosture>(context, cell, depth));
+  coactivation_ = transport.CreateSubscriber<msg::Coactivation>(
+      CellEndpoint<msg::Coactivation>(context, cell, depth));
+  stiffness_ = transport.CreateSubscriber<msg::ArmStiffness>(
+      CellEndpoint<msg::ArmStiffness>(context, cell, depth));
+  impedance_ = transport.CreateSubscriber<msg::ArmImpedance>(
+      CellEndpoint<msg::ArmImpedance>(context, cell, depth));
+  admittance_ = transport.CreateSubscriber<msg::AdmittanceCommand>(
+      CellEndpoint<msg::AdmittanceCommand>(context, cell, depth));
   dds::EndpointOptions status;  // its own profile also under --lossless (diagnostics)
   status.queue_capacity = 1024;
   status.counted = false;
-  status_ = transport_.CreateSubscriber<msg::ProcessStatus>(status);
+  status.cell = cell;
+  status_ = transport.CreateSubscriber<msg::ProcessStatus>(status);
 }
 
 // Every status to status.csv; a process whose status shows lost or refused samples is warned
@@ -107,7 +118,7 @@ void MonitorNode::DrainStatus() {
   status_csv_.flush();
 }
 
-void MonitorNode::Drain() {
+bool MonitorNode::Drain() {
   const int64_t now = service::SystemNowNs();
   auto stamps = [now](std::ofstream& out, const auto& m) {
     out << m.stamp_ns << ',' << m.source_stamp_ns << ',' << now;
@@ -179,61 +190,34 @@ void MonitorNode::Drain() {
     stats_["D_d yy"].Add(m.d_d[4]);
     stats_["M_d xx"].Add(m.m_d[0]);
   });
-  if (any) {
-    const uint64_t total = counts_.posture + counts_.coactivation + counts_.stiffness +
-                           counts_.impedance + counts_.admittance;
-    node_counts_->Set(total, total, 0, 0);  // rows written = samples taken (status topic)
-    last_arrival_ns_ = service::SteadyNowNs();
-    // Files grow as samples arrive (a script can watch them; nothing waits in a buffer).
+  if (any)  // files grow as samples arrive (a script can watch them; nothing waits in a buffer)
     for (auto* out : {&posture_csv_, &coactivation_csv_, &stiffness_csv_, &impedance_csv_,
                       &admittance_csv_, &reasons_csv_})
       out->flush();
-  }
+  return any;
 }
 
 // Transport events: every one written to events.csv and counted by kind; the ones that mean
 // lost or unmatched data are also logged as warnings.
-void MonitorNode::DrainEvents() {
-  dds::StatusEvent e;
-  while (transport_.events().TryPop(&e)) {
-    const char* kind = dds::ToString(e.kind);
-    ++event_counts_[kind];
-    events_csv_ << e.steady_ns << ',' << kind << ',' << e.topic.View() << ',' << e.total_count
-                << ',' << e.current_count << '\n';
-    if (e.kind == dds::StatusKind::kSampleLost || e.kind == dds::StatusKind::kQueueOverflow ||
-        e.kind == dds::StatusKind::kIncompatibleQos ||
-        (e.kind == dds::StatusKind::kUnmatched && e.current_count == 0))
-      spdlog::warn("monitor: {} on {} (total {}, now {})", kind, e.topic.View(), e.total_count,
-                   e.current_count);
-  }
+void MonitorNode::RecordEvent(const dds::StatusEvent& e) {
+  const char* kind = dds::ToString(e.kind);
+  ++event_counts_[kind];
+  events_csv_ << e.steady_ns << ',' << kind << ',' << e.topic.View() << ',' << e.total_count << ','
+              << e.current_count << '\n';
+  if (e.kind == dds::StatusKind::kSampleLost || e.kind == dds::StatusKind::kQueueOverflow ||
+      e.kind == dds::StatusKind::kIncompatibleQos ||
+      (e.kind == dds::StatusKind::kUnmatched && e.current_count == 0))
+    spdlog::warn("monitor: {} on {} (total {}, now {})", kind, e.topic.View(), e.total_count,
+                 e.current_count);
 }
 
-int MonitorNode::Run(service::ShutdownFlag shutdown) {
-  // The first report says the monitor is set up: --ready-file (services/common) is written once
-  // every topic then has a matched writer (start the replay after it: nothing is missed).
-  node_counts_->Set(0, 0, 0, 0);
-  const int64_t start = service::SteadyNowNs();
-  while (!shutdown.requested()) {
-    transport_.activity().WaitFor(std::chrono::milliseconds(20));
-    Drain();
-    DrainEvents();
-    DrainStatus();
-    const int64_t now = service::SteadyNowNs();
-    if (options_.duration_s > 0 && now - start > static_cast<int64_t>(options_.duration_s * 1e9))
-      break;
-    if (options_.idle_timeout_s > 0 && last_arrival_ns_ > 0 &&
-        now - last_arrival_ns_ > static_cast<int64_t>(options_.idle_timeout_s * 1e9))
-      break;
-    if (options_.until_stiffness && counts_.stiffness >= options_.until_stiffness) break;
-    if (options_.until_admittance && counts_.admittance >= options_.until_admittance) break;
-  }
+void MonitorNode::Finish() {
   Drain();
-  DrainEvents();
   DrainStatus();
   for (auto* out : {&posture_csv_, &coactivation_csv_, &stiffness_csv_, &impedance_csv_,
                     &admittance_csv_, &reasons_csv_, &events_csv_, &status_csv_})
     out->flush();
-  std::ofstream summary(options_.output_dir + "/summary.yaml");
+  std::ofstream summary(output_dir_ + "/summary.yaml");
   summary << "counts:\n  posture: " << counts_.posture
           << "\n  coactivation: " << counts_.coactivation << "\n  stiffness: " << counts_.stiffness
           << "\n  stiffness_valid: " << counts_.stiffness_valid
@@ -243,25 +227,118 @@ int MonitorNode::Run(service::ShutdownFlag shutdown) {
   for (const auto& [kind, n] : event_counts_) summary << "  " << kind << ": " << n << "\n";
   summary << "status:\n  messages: " << statuses_ << "\n  processes: " << last_status_.size()
           << "\n";
-  const uint64_t total = counts_.posture + counts_.coactivation + counts_.stiffness +
-                         counts_.impedance + counts_.admittance;
+}
+
+Monitor::Monitor(const MonitorOptions& options, dds::Transport& transport,
+                 const service::ServiceContext& context)
+    : options_(options),
+      transport_(transport),
+      node_counts_(&context.node_counts()),
+      domain_(context.MakeDdsConfig().domain_id) {
+  if (options_.cells.empty()) {
+    nodes_.push_back(
+        std::make_unique<MonitorNode>(options_.output_dir, transport, context, std::nullopt));
+    return;
+  }
+  ::mkdir(options_.output_dir.c_str(), 0755);
+  for (const auto& cell : options_.cells)
+    nodes_.push_back(
+        std::make_unique<MonitorNode>(options_.output_dir + "/" + cell, transport, context, cell));
+}
+
+uint64_t Monitor::Total() const {
+  uint64_t total = 0;
+  for (const auto& n : nodes_) total += n->total();
+  return total;
+}
+
+bool Monitor::DrainAll() {
+  bool any = false;
+  for (auto& n : nodes_) any = n->Drain() || any;
+  if (any) {
+    const uint64_t total = Total();
+    node_counts_->Set(total, total, 0, 0);  // rows written = samples taken (status topic)
+    last_arrival_ns_ = service::SteadyNowNs();
+  }
+  return any;
+}
+
+// One transport, one event queue: each event goes to the node of its topic's cell.
+void Monitor::DrainEvents() {
+  dds::StatusEvent e;
+  while (transport_.events().TryPop(&e)) {
+    MonitorNode* target = nodes_.front().get();
+    if (nodes_.size() > 1) {
+      const std::string cell = msg::CellOfTopic(e.topic.View());
+      for (auto& n : nodes_)
+        if (n->cell() == cell) target = n.get();
+    }
+    target->RecordEvent(e);
+  }
+}
+
+bool Monitor::CountsReached() const {
+  if (!options_.until_stiffness && !options_.until_admittance) return false;
+  for (const auto& n : nodes_) {
+    if (options_.until_stiffness && n->counts().stiffness < options_.until_stiffness) return false;
+    if (options_.until_admittance && n->counts().admittance < options_.until_admittance)
+      return false;
+  }
+  return true;
+}
+
+int Monitor::Run(service::ShutdownFlag shutdown) {
+  // The first report says the monitor is set up: --ready-file (services/common) is written once
+  // every topic then has a matched writer (start the replay after it: nothing is missed).
+  node_counts_->Set(0, 0, 0, 0);
+  const int64_t start = service::SteadyNowNs();
+  while (!shutdown.requested()) {
+    transport_.activity().WaitFor(std::chrono::milliseconds(20));
+    DrainAll();
+    DrainEvents();
+    for (auto& n : nodes_) n->DrainStatus();
+    const int64_t now = service::SteadyNowNs();
+    if (options_.duration_s > 0 && now - start > static_cast<int64_t>(options_.duration_s * 1e9))
+      break;
+    if (options_.idle_timeout_s > 0 && last_arrival_ns_ > 0 &&
+        now - last_arrival_ns_ > static_cast<int64_t>(options_.idle_timeout_s * 1e9))
+      break;
+    if (CountsReached()) break;
+  }
+  DrainEvents();
+  for (auto& n : nodes_) n->Finish();
+  const uint64_t total = Total();
   node_counts_->Set(total, total, 0, 0);  // rows written = samples taken
-  if (total == 0) {
-    spdlog::error(
-        "monitor: received nothing on any topic (no publisher on domain {}? a transport "
-        "mismatch, e.g. the pipeline on --transport udp and the monitor on shared memory?)",
-        domain_);
-    return 1;
+  int code = 0;
+  for (const auto& n : nodes_) {
+    const std::string where = n->cell().empty() ? "" : " of cell " + n->cell();
+    if (n->total() == 0) {
+      spdlog::error(
+          "monitor: received nothing on any topic{} (no publisher on domain {}? a transport "
+          "mismatch, e.g. the pipeline on --transport udp and the monitor on shared memory?)",
+          where, domain_);
+      code = 1;
+      continue;
+    }
+    const TopicCounts& c = n->counts();
+    if ((options_.until_stiffness && c.stiffness < options_.until_stiffness) ||
+        (options_.until_admittance && c.admittance < options_.until_admittance)) {
+      spdlog::error(
+          "monitor: stopped before the requested count{} (stiffness {} of {}, admittance "
+          "{} of {})",
+          where, c.stiffness, options_.until_stiffness, c.admittance, options_.until_admittance);
+      code = 1;
+    }
   }
-  if ((options_.until_stiffness && counts_.stiffness < options_.until_stiffness) ||
-      (options_.until_admittance && counts_.admittance < options_.until_admittance)) {
-    spdlog::error(
-        "monitor: stopped before the requested count (stiffness {} of {}, admittance "
-        "{} of {})",
-        counts_.stiffness, options_.until_stiffness, counts_.admittance, options_.until_admittance);
-    return 1;
-  }
-  return 0;
+  return code;
+}
+
+std::string Monitor::Summary() const {
+  if (options_.cells.empty()) return nodes_.front()->Summary();
+  std::string s;
+  for (const auto& n : nodes_)
+    s += "cell " + n->cell() + " (" + n->output_dir() + ")\n" + n->Summary();
+  return s;
 }
 
 std::string MonitorNode::Summary() const {

@@ -7,7 +7,9 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "dds/transport.hpp"
 #include "services/common/service.hpp"
@@ -20,6 +22,9 @@ struct MonitorOptions {
   double idle_timeout_s = 0.0;    // [s] stop when nothing arrived for this long after the first
   uint64_t until_stiffness = 0;   // stop after this many arm/stiffness messages (0: no limit)
   uint64_t until_admittance = 0;  // stop after this many controller/admittance messages
+  // --cells a,b: one node per cell on the one participant, each writing DIR/<cell>/ (empty: one
+  // node in the process' own cell, writing DIR/ as before).
+  std::vector<std::string> cells;
 };
 
 struct TopicCounts {
@@ -27,23 +32,32 @@ struct TopicCounts {
   uint64_t stiffness_valid = 0, admittance_fallback = 0;
 };
 
+// What one cell's topics bring: CSV files in `output_dir`, counts and statistics. The Monitor
+// below drives one or several of them.
 class MonitorNode {
  public:
-  MonitorNode(const MonitorOptions& options, dds::Transport& transport,
-              const service::ServiceContext& context);
-  // Runs until shutdown or a stop condition. Returns 0, or 1 when nothing at all arrived or an
-  // --until-* count was not reached (the user asked for data and got none / too little).
-  int Run(service::ShutdownFlag shutdown);
+  // cell: unset = the transport's cell; else that cell's topics (EndpointOptions::cell).
+  MonitorNode(std::string output_dir, dds::Transport& transport,
+              const service::ServiceContext& context, std::optional<std::string> cell);
+  // Takes what is queued and writes it; true when a sample arrived.
+  bool Drain();
+  void DrainStatus();
+  void RecordEvent(const dds::StatusEvent& e);
+  // Flushes every file and writes summary.yaml.
+  void Finish();
   const TopicCounts& counts() const { return counts_; }
+  uint64_t total() const {
+    return counts_.posture + counts_.coactivation + counts_.stiffness + counts_.impedance +
+           counts_.admittance;
+  }
   // Human-readable summary of what arrived (also written to summary.yaml).
   std::string Summary() const;
+  const std::string& cell() const { return cell_; }  // "" = the default cell
+  const std::string& output_dir() const { return output_dir_; }
 
  private:
-  void Drain();
-  void DrainEvents();
-  void DrainStatus();
-  MonitorOptions options_;
-  dds::Transport& transport_;
+  std::string output_dir_;
+  std::string cell_;
   std::unique_ptr<dds::Subscriber<msg::ArmPosture>> posture_;
   std::unique_ptr<dds::Subscriber<msg::Coactivation>> coactivation_;
   std::unique_ptr<dds::Subscriber<msg::ArmStiffness>> stiffness_;
@@ -56,7 +70,6 @@ class MonitorNode {
   std::ofstream status_csv_;   // every process' status (rt/tonus/status)
   std::map<std::string, msg::ProcessStatus> last_status_;  // by "process pid"
   uint64_t statuses_ = 0;
-  service::NodeCounts* node_counts_ = nullptr;
   std::map<std::string, uint64_t> event_counts_;  // by StatusKind name
   std::string last_reason_;
   uint8_t last_mode_ = 255;
@@ -73,6 +86,30 @@ class MonitorNode {
     }
   };
   std::map<std::string, Stat> stats_;
+};
+
+// The monitor process: its nodes (one per cell of --cells, or one), the stop conditions and the
+// transport events, which it hands to the node of the event's cell.
+class Monitor {
+ public:
+  Monitor(const MonitorOptions& options, dds::Transport& transport,
+          const service::ServiceContext& context);
+  // Runs until shutdown or a stop condition. Returns 0, or 1 when nothing arrived (in some cell)
+  // or an --until-* count was not reached in every cell (the user asked for data and got none
+  // or too little).
+  int Run(service::ShutdownFlag shutdown);
+  std::string Summary() const;
+  const std::vector<std::unique_ptr<MonitorNode>>& nodes() const { return nodes_; }
+
+ private:
+  bool DrainAll();
+  void DrainEvents();
+  bool CountsReached() const;
+  uint64_t Total() const;
+  MonitorOptions options_;
+  dds::Transport& transport_;
+  service::NodeCounts* node_counts_;
+  std::vector<std::unique_ptr<MonitorNode>> nodes_;
   int64_t last_arrival_ns_ = 0;
   int domain_ = 0;  // for messages
 };
