@@ -4,11 +4,27 @@
 servo_rate_hz: 1000.0       # Hz, Retuner::Step rate: the passivity condition is per step (1 kHz)
 publish_every: 10           # steps per controller/admittance sample: 100 Hz; the robot interpolates
                             # linearly between samples (see docs/services-control.md)
+# replay: a command every publish_every steps only | live: the loop also wakes on each arrival and
+# publishes a step that took a new impedance at once (at most live_max_publish_hz), besides every
+# publish_every-th step; the same exact check on every published set (docs/services-control.md
+# "Replay and live mode"). --mode overrides it.
+mode: replay
+live_max_publish_hz: 250.0  # Hz, live mode: most commands per second for new impedances (<= servo)
 robot_state_max_age_s: 0.1  # s, robot/state older than this is logged (monitoring only)
 # Robot base -> arm base (shoulder) rotation (x, y, z, w), v_shoulder = R v_robot. Must equal
 # posture.yaml's and stiffness.yaml's. The command is also published in the robot base frame
 # (m_d_robot, d_d_robot, k_d_robot = R' A R; docs/admittance.md "Frames").
 robot_base_to_shoulder_rotation: [0, 0, 0, 1]
+# The measured link delay (docs/deployment-hosts.md): robot/state's age at arrival (system clock
+# minus its stamp; hosts clock-synchronised) is added to retuner.stability.loop_delay_s by every
+# stability check. The largest usable age of the last window counts; ages beyond max_plausible_s
+# (recorded stamps, an unsynchronised clock) are ignored, and then the configured delay alone is used.
+link_delay:
+  enabled: true             # false: the configured loop delay only
+  window_s: 1.0             # s, window of the largest age
+  max_plausible_s: 0.2      # s, an older robot state is not a link delay
+  clock_tolerance_s: 0.002  # s, ages down to -2 ms (clock offset) count as 0
+  resolution_s: 0.0005      # s, the delay moves in 0.5 ms steps (each step re-runs the check)
 retuner:
   # --- bounds of the published set (eigenvalues of the 3x3 matrices) ---
   d_min:                  10.0     # N s/m, least robot damping (relaxed arm: easy guiding)

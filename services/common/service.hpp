@@ -63,6 +63,9 @@ struct ServiceFlags {
   std::string role;        // --role: whose files in secure_dir (default: the service's name)
   std::string cell;        // --cell: the cell whose topics this process uses (rt/<cell>/tonus/...);
                            // "" = the default names (docs/dds.md, "Cells")
+  // --discovery-server ADDR[:PORT]: a client of that Fast DDS Discovery Server (overrides
+  // TONUS_DISCOVERY_SERVER); "" = keep
+  std::string discovery_server;
 };
 
 class ServiceContext {

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "services/common/calibration_arm.hpp"
+
 namespace tonus::damping_service {
 
 bool DampingNodeConfig::IsValid(std::string* why) const {
@@ -68,14 +70,7 @@ std::size_t DampingNode::ProcessPending() {
   if (calibration_sub_) {
     msg::Calibration c;
     while (calibration_sub_->Take(&c)) {
-      arm::ArmParameters a = arm_;
-      a.upper_arm_length = c.upper_arm_length;
-      a.forearm_length = c.forearm_length;
-      a.hand_length = c.hand_length;
-      a.upper_arm_mass = c.upper_arm_mass;
-      a.upper_arm_com = c.upper_arm_com;
-      a.forearm_mass = c.forearm_mass;
-      a.forearm_com = c.forearm_com;
+      const arm::ArmParameters a = service::ArmOfCalibration(arm_, c);
       std::string why;
       if (a.IsValid(&why)) {
         arm_ = a;
@@ -91,6 +86,10 @@ std::size_t DampingNode::ProcessPending() {
   coactivation_sub_->Drain([this](const msg::Coactivation& c) { coactivations_.Insert(c); });
   const auto on_stiffness = [this](const msg::ArmStiffness& s) {
     ++counters_.stiffness;
+    if (config_.mode == service::PairingMode::kLive) {  // never held: the newest inputs now
+      Emit(s);
+      return;
+    }
     if (counters_.stiffness == 1 || s.stamp_ns > newest_stiffness_stamp_)
       newest_stiffness_stamp_ = s.stamp_ns;
     if (pending_.size() == pending_.capacity()) {
@@ -149,9 +148,11 @@ void DampingNode::Emit(const msg::ArmStiffness& s) {
     p = postures_.LatestAtOrBefore(s.stamp_ns);
     ++counters_.no_posture;
   }
-  const msg::Coactivation* c = coactivations_.LatestAtOrBefore(s.stamp_ns);
+  const bool live = config_.mode == service::PairingMode::kLive;
+  const msg::Coactivation* c = service::Paired(coactivations_, s.stamp_ns, live);
   const bool level_ok =
-      c != nullptr && c->valid && s.stamp_ns - c->stamp_ns <= ToNs(config_.max_coactivation_age_s);
+      c != nullptr && c->valid &&
+      service::PairedAgeWithin(s.stamp_ns, c->stamp_ns, ToNs(config_.max_coactivation_age_s), live);
   bool lookup_ok = false;
   if (p != nullptr && level_ok) {
     out.level = c->level;

@@ -28,11 +28,23 @@ struct PipelineOptions {
   std::string recording = std::string(TONUS_SOURCE_DIR) + "/replay/data/session-p5p7";
   bool with_cyclone = false;  // also start tests/cyclone_tap (needs a UDP participant profile)
   double replay_speed = 0.0;  // 0 = --max-speed
+  // replay|live: --mode of posture, stiffness, damping and the retuner; "" = their configs'.
+  std::string mode;
+  // Also without lossless: start the replay only once every service's readers have matched
+  // (their --ready-file), so nothing is lost to discovery between the services.
+  bool wait_wired = false;
   // DDS Security: a `tonus-security init` directory; every process (and the test's own status
   // subscriber, as role monitor) runs with --secure DIR in its own role. "" = unsecured.
   std::string secure_dir;
   // --cell of every process (and of the test's own status subscriber); "" = the default names.
   std::string cell;
+  // Several hosts (multihost_test.cpp): the network namespace each process runs in ("replay",
+  // "monitor" or a service name; missing = the test's own), and where the test's own status
+  // subscriber is created ("" = the test's namespace).
+  std::map<std::string, std::string> netns;
+  std::string status_netns;
+  std::string transport;         // --transport of every process ("" = the profile's)
+  std::string discovery_server;  // --discovery-server ADDR[:PORT] of every process ("" = none)
 };
 
 class PipelineRun {
@@ -94,5 +106,8 @@ class PipelineRun {
 std::vector<std::string> CommonArgs(const PipelineOptions& options);
 // Lines in a file (a monitor CSV: the header and one line per sample).
 std::size_t Lines(const std::string& path);
+// argv run in the network namespace `netns` (`ip netns exec NETNS ...`: the pid stays the
+// program's), unchanged when netns is "".
+std::vector<std::string> InNetns(const std::string& netns, std::vector<std::string> argv);
 
 }  // namespace tonus::testing
