@@ -497,7 +497,11 @@ class FastRawSubscriber final : public RawSubscriber, private fdds::DataReaderLi
 
 std::unique_ptr<RawSubscriber> FastDdsTransport::CreateRawSubscriber(
     const RawEndpointOptions& options, std::shared_ptr<RawQueue> queue) {
-  return std::make_unique<FastRawSubscriber>(impl_, options, std::move(queue));
+  // In this transport's cell like every typed endpoint (Transport::Complete): tonus-viz --cell
+  // names the default topics and must read its own cell's.
+  RawEndpointOptions in_cell = options;
+  in_cell.topic = msg::CellTopic(cell(), msg::BaseTopic(options.topic));
+  return std::make_unique<FastRawSubscriber>(impl_, in_cell, std::move(queue));
 }
 
 FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_shared<Impl>()) {

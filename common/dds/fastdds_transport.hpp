@@ -23,9 +23,10 @@ class FastDdsTransport final : public Transport {
 
   const DdsConfig& config() const;
 
-  // A raw reader (dds/raw_subscriber.hpp) of options.topic whose samples go to `queue` (shared
-  // by any number of raw readers). Throws naming topic, type and profile. Not for a type this
-  // transport already has typed endpoints of (see raw_subscriber.hpp).
+  // A raw reader (dds/raw_subscriber.hpp) of options.topic, in this transport's cell (a Tonus
+  // topic becomes "rt/<cell>/tonus/...", as Transport::Complete does), whose samples go to `queue`
+  // (shared by any number of raw readers). Throws naming topic, type and profile. Not for a type
+  // this transport already has typed endpoints of (see raw_subscriber.hpp).
   std::unique_ptr<RawSubscriber> CreateRawSubscriber(const RawEndpointOptions& options,
                                                      std::shared_ptr<RawQueue> queue);
 

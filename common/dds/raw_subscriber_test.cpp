@@ -78,6 +78,23 @@ TEST(RawSubscriber, EveryTypeArrivesAsSerialized) {
 #undef TONUS_RAW
 }
 
+// A raw reader is in its transport's cell like a typed one (tonus-viz --cell): it matches the
+// cell's typed writer, not the default name it was given.
+TEST(RawSubscriber, ReadsTheCellOfItsTransport) {
+  DdsConfig c = Config();
+  c.cell = "cell_a";
+  FastDdsTransport typed(c);
+  FastDdsTransport raw(c);
+  RawEndpointOptions o;
+  o.topic = std::string(msg::kTopicStiffness);
+  o.dds_type = std::string(msg::MessageTraits<msg::ArmStiffness>::kDdsType);
+  o.profile = kProfileEstimate;
+  EXPECT_EQ(raw.CreateRawSubscriber(o, std::make_shared<RawQueue>(4))->topic(),
+            "rt/cell_a/tonus/arm/stiffness");
+  std::mt19937_64 rng(777);
+  ExpectRawBytes<msg::ArmStiffness>(typed, raw, 1, rng);
+}
+
 TEST(RawSubscriber, TypedAndRawOfOneTypeInOneParticipantAreRefused) {
   FastDdsTransport t(Config());
   auto pub = t.CreatePublisher<msg::ArmStiffness>();
