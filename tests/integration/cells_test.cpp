@@ -139,8 +139,7 @@ TEST_F(Cells, EachCellsRowsEqualASingleCellRunOfItsInput) {
 }
 
 // The two windows are disjoint: no row of one cell derives from a sensor sample of the other
-// (source_stamp_ns, the second column; the admittance's stamp_ns is the retuner's clock, and its
-// source stamp is 0 before the first impedance).
+// (source_stamp_ns, the second column).
 TEST_F(Cells, NoStampOfOneCellArrivesInTheOther) {
   ASSERT_EQ(replay_codes_, (std::vector<int>{0, 0, 0, 0})) << AllLogs();
   const auto source_stamps = [](const std::string& path) {
@@ -153,13 +152,23 @@ TEST_F(Cells, NoStampOfOneCellArrivesInTheOther) {
     }
     return stamps;
   };
-  for (const char* topic : {"posture", "coactivation", "stiffness", "admittance"}) {
+  for (const char* topic : kReplayTopics) {
     const auto a = source_stamps(cell_a_->MonitorCsv(topic));
     const auto b = source_stamps(cell_b_->MonitorCsv(topic));
-    ASSERT_GT(a.size(), 10u) << topic;
-    ASSERT_GT(b.size(), 10u) << topic;
+    ASSERT_GT(a.size(), 100u) << topic;
+    ASSERT_GT(b.size(), 100u) << topic;
     const std::set<std::string> in_a(a.begin(), a.end());
     for (const auto& stamp : b) EXPECT_EQ(in_a.count(stamp), 0u) << topic << " " << stamp;
+  }
+  // The admittance is the retuner's, on its own clock: its source stamp is that of the last
+  // valid impedance it used (0 before one; the bundled recording's first 12 s have few valid
+  // estimates, none after 6 s), and which one depends on timing. Every one it names must be
+  // one of its own cell's impedances.
+  for (PipelineRun* run : {cell_a_, cell_b_}) {
+    const auto impedance = source_stamps(run->MonitorCsv("impedance"));
+    const std::set<std::string> own(impedance.begin(), impedance.end());
+    for (const auto& stamp : source_stamps(run->MonitorCsv("admittance")))
+      EXPECT_EQ(own.count(stamp), 1u) << "cell " << run->options().cell << " admittance " << stamp;
   }
 }
 
