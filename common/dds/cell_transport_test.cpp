@@ -87,10 +87,13 @@ TEST(Cell, DdsConfigRefusesABadCellAndACellWithSecurity) {
 
 // Three participants on one leased domain: cell a, cell b and the default cell each publish
 // their own samples on the same topic; each reader gets its own cell's, and only those.
-// DISABLED: passed once, then hung for 16 min in its teardown on the second run (Fast DDS
-// DataReaderImpl::stop waiting in ResourceEvent::unregister_timer, load ~10); the teardown
-// order of the three participants needs looking at before it runs in CI.
-TEST(Cell, DISABLED_FastDdsCellsOnOneDomainDoNotSeeEachOther) {
+// Teardown: every endpoint of every participant first, then the participants. Deleting side by
+// side (as this test first did) deleted participant a while b's reader was being deleted, so
+// b's event thread could be removing the remote participant a while the test thread waited
+// for that same thread in ResourceEvent::unregister_timer (DataReaderImpl::stop): it hung
+// there once in session 9 (the pattern of Fast DDS issues #6502 and #4026). One participant
+// per process, as the services run, never overlaps the two.
+TEST(Cell, FastDdsCellsOnOneDomainDoNotSeeEachOther) {
   const int domain = TestDomain(0);
   struct Side {
     std::unique_ptr<FastDdsTransport> transport;
@@ -99,6 +102,17 @@ TEST(Cell, DISABLED_FastDdsCellsOnOneDomainDoNotSeeEachOther) {
   };
   const std::vector<std::string> cells = {"a", "b", ""};
   std::vector<Side> sides;
+  // Destroyed before `sides`, also when an ASSERT returns early: every endpoint, then (sides)
+  // the participants, once no endpoint is left in any of them.
+  struct EndpointsFirst {
+    std::vector<Side>& sides;
+    ~EndpointsFirst() {
+      for (auto& s : sides) {
+        s.sub.reset();
+        s.pub.reset();
+      }
+    }
+  } endpoints_first{sides};
   for (const auto& cell : cells) {
     DdsConfig c;
     c.domain_id = domain;
