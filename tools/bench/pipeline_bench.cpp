@@ -38,12 +38,6 @@ namespace {
 
 using Args = PipelineArgs;
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
-}
-
 // An integer figure, "nan" when it was not measured.
 std::string Rounded(double v) { return std::isfinite(v) ? std::to_string(std::lround(v)) : "nan"; }
 
@@ -199,17 +193,7 @@ const bool kRegistered = RegisterBench(
     "pipeline", "sensor-to-admittance latency vs a bare DDS hop; lossless counts at max speed",
     [](CLI::App* app) {
       auto args = std::make_shared<Args>();
-      // The services' rule (dds::CheckDomainIdText): an explicit -1 is an error, not "unset".
-      app->add_option("--domain", args->domain,
-                      "private DDS domain id 0..232 (default: TONUS_DOMAIN_ID, else a free "
-                      "leased id)")
-          ->check(CLI::Validator([](std::string& text) { return dds::CheckDomainIdText(text); },
-                                 "0..232"));
-      app->add_option("--recording", args->recording, "Myo CSV session directory")
-          ->capture_default_str();
-      app->add_option("--participant-profile", args->participant_profile,
-                      "transport: tonus_participant_shm or tonus_participant_udp_localhost")
-          ->capture_default_str();
+      AddPipelineOptions(app, args.get());
       app->add_option("--speed", args->speed, "replay speed of the latency run")
           ->capture_default_str();
       app->add_option("--ping-samples", args->ping_samples, "bare DDS round trips")
@@ -220,15 +204,7 @@ const bool kRegistered = RegisterBench(
       return [args, max_speed_only] {
         dds::DomainLease lease;  // held while the benchmark runs
         Args resolved = *args;
-        if (resolved.domain < 0) {
-          const char* env = std::getenv("TONUS_DOMAIN_ID");
-          if (env != nullptr && *env != '\0') {
-            resolved.domain = std::atoi(env);
-          } else {
-            lease = dds::DomainLease::Acquire(1);
-            resolved.domain = lease.base();
-          }
-        }
+        resolved.domain = ResolveDomain(resolved.domain, &lease);
         return Run(resolved, *max_speed_only);
       };
     });

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -59,9 +60,10 @@ Pipeline::Pipeline(const PipelineArgs& args, bool lossless, const std::string& d
     if (name == "damping") argv.insert(argv.end(), {"--table", config_dir + "/damping_table.yaml"});
     if (lossless) argv.push_back("--lossless");
     if (!mode.empty() && HasMode(name)) argv.insert(argv.end(), {"--mode", mode});
-    // One directory holds several runs' files: each run's names carry its kind.
-    const std::string run_name =
-        name + (lossless ? "_lossless" : "") + (mode.empty() ? "" : "_" + mode);
+    if (!args.cell.empty()) argv.insert(argv.end(), {"--cell", args.cell});
+    // One directory holds several runs' files: each run's names carry its kind (and cell).
+    const std::string run_name = (args.cell.empty() ? "" : args.cell + "_") + name +
+                                 (lossless ? "_lossless" : "") + (mode.empty() ? "" : "_" + mode);
     // The calibration has no pipeline reader; the others are wired before data flows.
     if (name != "calibration") {
       ready_files.push_back(dir + "/" + run_name + ".ready");
@@ -115,36 +117,57 @@ pid_t Pipeline::Pid(const std::string& name) {
   return -1;
 }
 
-double CpuSeconds(pid_t pid) {
-  if (pid <= 0) return -1.0;
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+ProcStats ReadProcStats(pid_t pid) {
+  ProcStats s;
+  if (pid <= 0) return s;
+  const std::string dir = "/proc/" + std::to_string(pid);
+  std::ifstream stat(dir + "/stat");
+  std::string line;
+  if (!std::getline(stat, line)) return s;
   // Fields after the command (in parentheses, which may hold spaces): utime and stime are the
-  // 14th and 15th fields of the line, in clock ticks.
-  const std::size_t close = text.rfind(')');
-  if (close == std::string::npos) return -1.0;
-  std::istringstream rest(text.substr(close + 2));
+  // 14th and 15th fields of the line, in clock ticks (man 5 proc).
+  const std::size_t close = line.rfind(')');
+  if (close == std::string::npos) return s;
+  std::istringstream rest(line.substr(close + 2));
   std::string field;
   double ticks = 0.0;
   for (int i = 3; i <= 15 && rest >> field; ++i)
     if (i >= 14) ticks += std::stod(field);
-  return ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
+  s.cpu_s = ticks / static_cast<double>(::sysconf(_SC_CLK_TCK));
+  std::ifstream status(dir + "/status");
+  while (std::getline(status, line)) {
+    const auto kb = [&line](const char* key, double* out) {
+      const std::string k(key);
+      if (line.compare(0, k.size(), k) == 0) *out = std::stod(line.substr(k.size())) / 1024.0;
+    };
+    kb("VmRSS:", &s.rss_mb);
+    kb("VmHWM:", &s.peak_mb);
+  }
+  s.ok = true;
+  return s;
+}
+
+double CpuSeconds(pid_t pid) {
+  const ProcStats s = ReadProcStats(pid);
+  return s.ok ? s.cpu_s : -1.0;
 }
 
 std::vector<std::string> ReplayArgs(const PipelineArgs& args) {
-  return {ShippedBin("tonus-replay"),
-          "--domain",
-          std::to_string(args.domain),
-          "--participant-profile",
-          args.participant_profile,
-          "--myo-upper",
-          args.recording + "/upper_arm",
-          "--myo-forearm",
-          args.recording + "/forearm",
-          "--robot",
-          args.recording + "/robot_state.csv",
-          "--log-level",
-          "warn"};
+  std::vector<std::string> argv = {ShippedBin("tonus-replay"),
+                                   "--domain",
+                                   std::to_string(args.domain),
+                                   "--participant-profile",
+                                   args.participant_profile,
+                                   "--myo-upper",
+                                   args.recording + "/upper_arm",
+                                   "--myo-forearm",
+                                   args.recording + "/forearm",
+                                   "--robot",
+                                   args.recording + "/robot_state.csv",
+                                   "--log-level",
+                                   "warn"};
+  if (!args.cell.empty()) argv.insert(argv.end(), {"--cell", args.cell});
+  return argv;
 }
 
 dds::DdsConfig BenchDdsConfig(const PipelineArgs& args) {
@@ -153,7 +176,29 @@ dds::DdsConfig BenchDdsConfig(const PipelineArgs& args) {
   config.profiles_xml = core::Shipped().profiles_xml;
   config.participant_profile = args.participant_profile;
   config.participant_name = "tonus_bench";
+  config.cell = args.cell;
   return config;
+}
+
+void AddPipelineOptions(CLI::App* app, PipelineArgs* args) {
+  // The services' rule (dds::CheckDomainIdText): an explicit -1 is an error, not "unset".
+  app->add_option("--domain", args->domain,
+                  "private DDS domain id 0..232 (default: TONUS_DOMAIN_ID, else a free leased id)")
+      ->check(
+          CLI::Validator([](std::string& text) { return dds::CheckDomainIdText(text); }, "0..232"));
+  app->add_option("--recording", args->recording, "Myo CSV session directory")
+      ->capture_default_str();
+  app->add_option("--participant-profile", args->participant_profile,
+                  "transport: tonus_participant_shm or tonus_participant_udp_localhost")
+      ->capture_default_str();
+}
+
+int ResolveDomain(int requested, dds::DomainLease* lease) {
+  if (requested >= 0) return requested;
+  const char* env = std::getenv("TONUS_DOMAIN_ID");
+  if (env != nullptr && *env != '\0') return std::atoi(env);
+  *lease = dds::DomainLease::Acquire(1);
+  return lease->base();
 }
 
 }  // namespace tonus::bench
