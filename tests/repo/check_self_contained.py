@@ -19,7 +19,9 @@ A line is refused when it has
      "dir.\"/x/y\"", "$dir/x/y", "${dir}/x/y", "<build>/x/y", "</tag>" are not absolute paths). Allowed first components: the FHS install and system
      directories bin boot dev etc lib lib64 opt proc run sbin sys tmp usr var (install
      destinations such as /usr/bin, /etc/tonus, /lib/systemd/system, and /dev/null, /tmp);
-     "tonus" (ROS 2 graph names /tonus/<topic>, not files); "nonexistent" (tests that need a
+     "tonus" (ROS 2 graph names /tonus/<topic>, not files), also in a cell's namespace
+     (/<cell>/tonus/<topic>, docs/dds.md "Cells"; not under a machine root like /home, /root,
+     /work, /mnt, /media, /srv); "nonexistent" (tests that need a
      path that does not exist). Anything else (/work, /home, /root, /mnt, /media, /srv, ...) is
      a machine-specific location and is refused.
 Prints every offending file:line with the reason; exit 1 if there is any, else 0.
@@ -39,6 +41,10 @@ SHARED = re.compile(re.escape(WORKPLACE_REF) + "|TONUS_" + WORKPLACE.upper())
 CLIMB = re.compile(r"(?<![\w.])((?:\.\.(?:/|(?![\w.])))+)")
 # "/" + a name, preceded by a token start; group 1 = the character before (or empty), 2 = root.
 ABSOLUTE = re.compile(r"(^|[\s\"'`(\[{=,;|])/([A-Za-z0-9_][A-Za-z0-9_.+-]*)/[A-Za-z0-9_.{$<*%-]")
+# A ROS 2 graph name of a Tonus topic in a cell: "/<cell>/tonus/..." (the cell is a ROS 2 name
+# token), unless the first component is where machines keep files.
+CELL_NAME = re.compile(r"/[A-Za-z_][A-Za-z0-9_]*/tonus/")
+MACHINE_ROOTS = {"home", "root", "work", "mnt", "media", "srv"}
 
 
 def tracked_files(root):
@@ -83,6 +89,8 @@ def problems_in_line(rel_path, line, previous_line=""):
         root = m.group(2)
         if root in ALLOWED_ROOTS or concatenated(previous_line, line, slash):
             continue
+        if root not in MACHINE_ROOTS and CELL_NAME.match(line, slash):
+            continue
         found.append("absolute path '/%s...' outside the FHS system tree" % root)
     return found
 
@@ -118,7 +126,8 @@ def self_test():
               ("docs/a.md", "data in `/home/me/tonus-data`"),
               ("deploy/scripts/x", 'tree="$here/../../.."'),
               ("a.cpp", 'const char* kDir = "/root/data";'),
-              ("a.cpp", f"#define TONUS_{WORKPLACE.upper()}_DATA_DIR 1")]
+              ("a.cpp", f"#define TONUS_{WORKPLACE.upper()}_DATA_DIR 1"),
+              ("docs/a.md", "logs in /home/tonus/x")]
     accept = [("deploy/scripts/x", 'tree="$(cd "$here/../.." && pwd)"'),
               ("deploy/systemd/u", "ExecStart=/usr/bin/tonus-%i --config /etc/tonus/x.yaml"),
               ("a.cpp", 'std::string(TONUS_SOURCE_DIR) + "/deploy/qos/x.xml"'),
@@ -127,7 +136,8 @@ def self_test():
               ("deploy/qos/p.xml", "<kind>RELIABLE</kind>"), ("a.md", "speed 1.5 m/s, (p - p0)/2"),
               ("a.md", "https://example.org/work/x"), ("b.yaml", "topic: /tonus/arm/stiffness"),
               ("a.md", "installed in `<prefix>/share/tonus`"), ("a.gp", 'plot dir."/x/y.csv"'),
-              ("a.md", "10 /m along a singular direction"), ("x.sh", 'ls "$work"/out/x.deb')]
+              ("a.md", "10 /m along a singular direction"), ("x.sh", 'ls "$work"/out/x.deb'),
+              ("a.md", "`ros2 topic echo /cell2/tonus/arm/stiffness`")]
     bad = [l for l in refuse if not problems_in_line(*l)]
     bad += [l for l in accept if problems_in_line(*l)]
     for rel, line in bad:
