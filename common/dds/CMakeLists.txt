@@ -22,6 +22,7 @@ function(tonus_dds_gtest name)
 endfunction()
 tonus_dds_gtest(dds_cdr_test cdr_test.cpp)
 tonus_dds_gtest(dds_transport_test transport_test.cpp)
+tonus_dds_gtest(dds_cell_test cell_transport_test.cpp)
 tonus_dds_gtest(dds_raw_subscriber_test raw_subscriber_test.cpp)
 tonus_dds_gtest(dds_network_interfaces_test network_interfaces_test.cpp)
 # Destroying a transport before its endpoints: no invalid access (valgrind memcheck).

@@ -17,6 +17,7 @@
 #include "core/version.hpp"
 #include "dds/fastdds_transport.hpp"
 #include "dds/network_interfaces.hpp"
+#include "messages/cell.hpp"
 
 namespace tonus::service {
 namespace {
@@ -63,6 +64,10 @@ dds::DdsConfig ServiceContext::MakeDdsConfig() const {
   if (!flags_.profiles_xml.empty()) config.profiles_xml = flags_.profiles_xml;
   if (!flags_.participant_profile.empty()) config.participant_profile = flags_.participant_profile;
   if (flags_.transport != "profile") config.transport = dds::ParseTransportKind(flags_.transport);
+  if (!flags_.cell.empty()) {
+    config.cell = flags_.cell;  // every endpoint's topic gets the namespace (dds/transport.hpp)
+    config.participant_name += "_" + flags_.cell;
+  }
   // The server is reached over UDP: the default shared-memory profile could never reach it.
   if (!config.discovery_server.empty() && config.transport == dds::TransportKind::kProfile)
     config.transport = dds::TransportKind::kUdp;
@@ -192,6 +197,12 @@ int RunService(int argc, char** argv, const std::string& name, const std::string
                  "security role whose files --secure reads (default: " + name +
                      "; e.g. observer for a read-only monitor)")
       ->type_name("ROLE");
+  app.add_option("--cell", flags.cell,
+                 "operator/robot cell: every topic in the namespace rt/ID/tonus/... (ROS 2: "
+                 "/ID/tonus/...), so several pipelines share one domain (docs/dds.md, Cells; "
+                 "default: none, the names rt/tonus/...)")
+      ->type_name("ID")
+      ->check(CLI::Validator([](std::string& text) { return msg::CheckCellId(text); }, "ID"));
   app.add_option("--discovery-server", flags.discovery_server,
                  "discover peers through the Fast DDS Discovery Server at ADDR[:PORT] (IPv4, "
                  "port default 11811; `fastdds discovery -i 0 -l ADDR -p PORT`) instead of "

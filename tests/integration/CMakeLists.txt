@@ -59,6 +59,7 @@ tonus_integration_test(integration_replay_speed_test replay_speed_test.cpp)
 tonus_integration_test(integration_live_burst_test live_burst_test.cpp)
 target_link_libraries(integration_live_burst_test PRIVATE tonus_emg)
 tonus_integration_test(integration_security_test security_test.cpp)
+tonus_integration_test(integration_cells_test cells_test.cpp)
 
 # The soak tool's short version (tools/soak; docs/security.md "Soak"): 2 minutes of the bundled
 # recording looped in real time through the lossless pipeline; fails when a count in differs from

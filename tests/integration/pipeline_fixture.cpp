@@ -23,7 +23,10 @@ bool Exists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0;
 }
 
-// Lines in a CSV file (the header included); the monitor writes one line per sample.
+int g_next_domain_offset = 0;  // each run of a test process gets its own leased domain
+
+}  // namespace
+
 std::size_t Lines(const std::string& path) {
   std::ifstream in(path);
   std::size_t n = 0;
@@ -31,10 +34,6 @@ std::size_t Lines(const std::string& path) {
   while (std::getline(in, line)) ++n;
   return n;
 }
-
-int g_next_domain_offset = 0;  // each run of a test process gets its own leased domain
-
-}  // namespace
 
 std::vector<std::string> CommonArgs(const PipelineOptions& options) {
   std::vector<std::string> args = {"--domain",
@@ -45,6 +44,7 @@ std::vector<std::string> CommonArgs(const PipelineOptions& options) {
                                    "info"};
   if (options.lossless) args.push_back("--lossless");
   if (!options.secure_dir.empty()) args.insert(args.end(), {"--secure", options.secure_dir});
+  if (!options.cell.empty()) args.insert(args.end(), {"--cell", options.cell});
   if (!options.transport.empty()) args.insert(args.end(), {"--transport", options.transport});
   if (!options.discovery_server.empty())
     args.insert(args.end(), {"--discovery-server", options.discovery_server});
@@ -169,6 +169,7 @@ PipelineRun::PipelineRun(const std::string& name, const PipelineOptions& options
   dds_config.profiles_xml = std::string(TONUS_SOURCE_DIR) + "/deploy/qos/tonus_profiles.xml";
   dds_config.participant_profile = options_.participant_profile;
   dds_config.participant_name = "tonus_test_status";
+  dds_config.cell = options_.cell;
   // Created before any process, so it creates the host's shared discovery port: with the
   // default 1 s healthy check, Fast DDS would give up the ports of a stalled subscriber.
   if (options_.lossless) dds::MakeLossless(&dds_config);

@@ -36,6 +36,8 @@ struct PipelineOptions {
   // DDS Security: a `tonus-security init` directory; every process (and the test's own status
   // subscriber, as role monitor) runs with --secure DIR in its own role. "" = unsecured.
   std::string secure_dir;
+  // --cell of every process (and of the test's own status subscriber); "" = the default names.
+  std::string cell;
   // Several hosts (multihost_test.cpp): the network namespace each process runs in ("replay",
   // "monitor" or a service name; missing = the test's own), and where the test's own status
   // subscriber is created ("" = the test's namespace).
@@ -105,6 +107,8 @@ std::vector<std::string> CommonArgs(const PipelineOptions& options);
 // The data rows of a monitor CSV (docs/monitor.md) without its third column, the arrival time
 // (this run's clock): what two runs of the same recording must agree on, in file order.
 std::vector<std::string> MonitorRowsWithoutArrival(const std::string& csv);
+// Lines in a file (a monitor CSV: the header and one line per sample).
+std::size_t Lines(const std::string& path);
 // argv run in the network namespace `netns` (`ip netns exec NETNS ...`: the pid stays the
 // program's), unchanged when netns is "".
 std::vector<std::string> InNetns(const std::string& netns, std::vector<std::string> argv);
