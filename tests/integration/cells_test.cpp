@@ -26,24 +26,6 @@ const std::vector<std::string> kWindowA = {"--start", "0", "--end", "6"};
 const std::vector<std::string> kWindowB = {"--start", "6", "--end", "12"};
 const char* const kReplayTopics[] = {"posture", "coactivation", "stiffness", "impedance"};
 
-// The rows of a monitor CSV without the arrival_ns column (the third: the only one that
-// depends on when the sample arrived).
-std::vector<std::string> RowsWithoutArrival(const std::string& path) {
-  std::ifstream in(path);
-  std::vector<std::string> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    const std::size_t first = line.find(',');
-    const std::size_t second = first == std::string::npos ? first : line.find(',', first + 1);
-    const std::size_t third = second == std::string::npos ? second : line.find(',', second + 1);
-    if (third == std::string::npos)
-      rows.push_back(line);  // the header has more columns; a short line is compared as is
-    else
-      rows.push_back(line.substr(0, second) + line.substr(third));
-  }
-  return rows;
-}
-
 PipelineOptions Options(const std::string& cell, int domain) {
   PipelineOptions o;
   o.cell = cell;
@@ -128,8 +110,8 @@ TEST_F(Cells, EachCellsRowsEqualASingleCellRunOfItsInput) {
   for (const auto& [cell, reference] :
        {std::pair{cell_a_, default_a_}, std::pair{cell_b_, alone_b_}})
     for (const char* topic : kReplayTopics) {
-      const auto got = RowsWithoutArrival(cell->MonitorCsv(topic));
-      const auto want = RowsWithoutArrival(reference->MonitorCsv(topic));
+      const auto got = MonitorRowsWithoutArrival(cell->MonitorCsv(topic));
+      const auto want = MonitorRowsWithoutArrival(reference->MonitorCsv(topic));
       ASSERT_GT(want.size(), 100u) << reference->MonitorCsv(topic);
       ASSERT_EQ(got.size(), want.size()) << cell->options().cell << " " << topic;
       for (std::size_t i = 0; i < got.size(); ++i)
@@ -144,10 +126,10 @@ TEST_F(Cells, NoStampOfOneCellArrivesInTheOther) {
   ASSERT_EQ(replay_codes_, (std::vector<int>{0, 0, 0, 0})) << AllLogs();
   const auto source_stamps = [](const std::string& path) {
     std::vector<std::string> stamps;
-    const auto rows = RowsWithoutArrival(path);
-    for (std::size_t i = 1; i < rows.size(); ++i) {
-      const std::size_t a = rows[i].find(',') + 1;
-      const std::string stamp = rows[i].substr(a, rows[i].find(',', a) - a);
+    const auto rows = MonitorRowsWithoutArrival(path);
+    for (const std::string& row : rows) {  // data rows only
+      const std::size_t a = row.find(',') + 1;
+      const std::string stamp = row.substr(a, row.find(',', a) - a);
       if (stamp != "0") stamps.push_back(stamp);
     }
     return stamps;
@@ -176,8 +158,8 @@ TEST_F(Cells, OneMonitorOfAllCellsWritesEachCellsRows) {
   ASSERT_EQ(replay_codes_, (std::vector<int>{0, 0, 0, 0})) << AllLogs();
   for (const auto& [cell, run] : {std::pair{"a", cell_a_}, std::pair{"b", cell_b_}})
     for (const char* topic : kReplayTopics) {
-      const auto got = RowsWithoutArrival(multi_dir_ + "/" + cell + "/" + topic + ".csv");
-      EXPECT_EQ(got, RowsWithoutArrival(run->MonitorCsv(topic))) << cell << " " << topic;
+      const auto got = MonitorRowsWithoutArrival(multi_dir_ + "/" + cell + "/" + topic + ".csv");
+      EXPECT_EQ(got, MonitorRowsWithoutArrival(run->MonitorCsv(topic))) << cell << " " << topic;
     }
   std::ifstream summary(multi_dir_ + "/a/summary.yaml");
   EXPECT_TRUE(summary.good()) << "no summary.yaml per cell";
