@@ -30,6 +30,11 @@ inline constexpr int kMaxDomainId = 232;
 std::string CheckDomainIdText(const std::string& text);
 
 inline constexpr double kLosslessLeaseDurationS = 120.0;  // s
+// s. How long a lossless publisher keeps retrying a refused write (RetryPolicy::give_up_after,
+// from its first try) before giving the sample up: the tonus_replay_lossless writers'
+// max_blocking_time, so a refusal that comes at once (a full history, the shared-memory
+// transport recycling buffers) is retried as long as a blocked write would have waited.
+inline constexpr double kLosslessWriteDeadlineS = 60.0;
 // ms. Fast DDS's shared-memory watchdog declares a port dead when a listener waiting on it has
 // not ticked for its healthy-check timeout (1 s by default), and the writers then drop what is
 // queued and regenerate the port. A SIGSTOPped (or swapped-out) subscriber looks exactly like

@@ -1,6 +1,7 @@
 #include "dds/in_memory_transport.hpp"
 
 #include <algorithm>
+#include <map>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -18,6 +19,8 @@ struct InMemoryTransport::Registry {
   };
   std::mutex mutex;
   std::vector<Entry> entries;
+  std::map<std::string, uint64_t, std::less<>> refusals;  // topic -> writes still to refuse
+  uint64_t refused = 0;
   std::shared_ptr<TransportState> state;  // the transport's, shared: valid in either order
 
   int32_t Count(const std::string& topic, std::string_view type) {
@@ -94,6 +97,11 @@ class MemPublisher final : public Publisher<Msg> {
  protected:
   bool DoPublish(const Msg& m) noexcept override {
     std::lock_guard<std::mutex> lock(reg_->mutex);
+    if (auto r = reg_->refusals.find(this->topic()); r != reg_->refusals.end() && r->second > 0) {
+      --r->second;
+      ++reg_->refused;
+      return false;
+    }
     for (const auto& e : reg_->entries) {
       if (e.topic == this->topic() && e.type == msg::MessageTraits<Msg>::kDdsType)
         e.deliver(e.subscriber, &m);
@@ -125,6 +133,16 @@ void InMemoryTransport::InjectStatus(std::string_view topic, StatusKind kind) {
     }
   }
   PostEvent(kind, topic, 1, n);
+}
+
+void InMemoryTransport::RefuseWrites(std::string_view topic, uint64_t count) {
+  std::lock_guard<std::mutex> lock(registry_->mutex);
+  registry_->refusals[std::string(topic)] = count;
+}
+
+uint64_t InMemoryTransport::writes_refused() const {
+  std::lock_guard<std::mutex> lock(registry_->mutex);
+  return registry_->refused;
 }
 
 #define TONUS_DDS_DEFINE_MEM_FACTORY(T)                                      \

@@ -62,6 +62,7 @@ TransportCounters TransportState::counters() const {
   TransportCounters c;
   c.published = published.load();
   c.publish_failed = publish_failed.load();
+  c.publish_retried = publish_retried.load();
   c.received = received.load();
   c.dropped = dropped.load();
   c.listener_errors = listener_errors.load();
@@ -76,7 +77,8 @@ std::string TransportCounters::ToString() const {
          "), received " + std::to_string(received) + " (dropped " + std::to_string(dropped) +
          ", lost on the wire " + std::to_string(sample_lost) + "), unmatched " +
          std::to_string(unmatched) + ", listener errors " + std::to_string(listener_errors) +
-         ", events dropped " + std::to_string(events_dropped);
+         ", events dropped " + std::to_string(events_dropped) + ", writes retried " +
+         std::to_string(publish_retried);
 }
 
 }  // namespace tonus::dds

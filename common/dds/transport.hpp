@@ -12,11 +12,13 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "dds/bounded_queue.hpp"
@@ -128,8 +130,9 @@ struct SubscriberStatus {
 // services/common/service.hpp). Each is a count of samples (events for `events_dropped`).
 struct TransportCounters {
   uint64_t published = 0;        // samples the middleware accepted
-  uint64_t publish_failed = 0;   // samples the middleware refused (e.g. a lossless write that
-                                 // stayed blocked for max_blocking_time): LOST downstream
+  uint64_t publish_failed = 0;   // samples the middleware refused for good (e.g. a lossless
+                                 // write still refused at its deadline): LOST downstream
+  uint64_t publish_retried = 0;  // samples refused at first, then accepted by a retry (not lost)
   uint64_t received = 0;         // samples queued by subscribers
   uint64_t dropped = 0;          // samples a full subscriber queue dropped (kDropOldest/Newest)
   uint64_t listener_errors = 0;  // exceptions caught in middleware callbacks (should stay 0)
@@ -158,8 +161,8 @@ class TransportState {
                  int32_t current_count) noexcept;
   TransportCounters counters() const;
 
-  std::atomic<uint64_t> published{0}, publish_failed{0}, received{0}, dropped{0},
-      listener_errors{0}, unmatched{0}, sample_lost{0};
+  std::atomic<uint64_t> published{0}, publish_failed{0}, publish_retried{0}, received{0},
+      dropped{0}, listener_errors{0}, unmatched{0}, sample_lost{0};
   // Counted subscribers of pipeline topics (not the sensor inputs, see IsSensorTopic) that have
   // not matched a writer yet: 0 means every such reader of this process is wired (the
   // `--ready-file` of the services, which tonus-pipeline waits for under --lossless).
@@ -194,6 +197,19 @@ class Recorder {
   virtual void Record(const RecordedSample& sample) noexcept = 0;
 };
 
+// What Publisher::Publish does with a sample the middleware refused. A lossless write can be
+// refused long before its profile's max_blocking_time (a full history, or the shared-memory
+// transport recycling its buffers): retried, it is not lost. Live endpoints never retry (a write
+// never waits there).
+struct RetryPolicy {
+  // Deadline, counted from the first try: retry until then, then give the sample up (counted in
+  // publish_failed). 0 = never retry.
+  std::chrono::nanoseconds give_up_after{0};
+  std::chrono::nanoseconds pause{std::chrono::milliseconds(1)};  // between two tries
+  // Checked between tries: true gives the sample up at once (e.g. SIGTERM). Empty = never.
+  std::function<bool()> stop;
+};
+
 struct EndpointOptions {
   std::string topic;                          // empty = MessageTraits<Msg>::kTopic
   std::string profile;                        // QoS profile name; empty = DefaultProfile<Msg>()
@@ -202,6 +218,7 @@ struct EndpointOptions {
   // false: the endpoint's samples stay out of the transport's totals (TransportCounters). For
   // the status topic, which reports those totals: its own traffic would change what it reports.
   bool counted = true;
+  RetryPolicy retry{};  // publishers only (ServiceContext::Endpoint sets it under --lossless)
 };
 
 // Serialization tap shared by publishers and subscribers when a Recorder is set.
@@ -220,12 +237,28 @@ template <class Msg>
 class Publisher {
  public:
   virtual ~Publisher() = default;
-  // Publishes one sample; false when the middleware refused it (e.g. a reliable keep-all
-  // history stayed full for the profile's max_blocking_time). Never throws.
+  // Publishes one sample; false when the middleware refused it for good: at once without a
+  // retry policy, else still refused at the policy's deadline (or when its stop said so), and
+  // then counted in publish_failed. Blocks the caller only while retrying. Never throws.
   bool Publish(const Msg& m) noexcept {
-    const bool ok = TryPublish(m);
-    if (!ok) CountRefused();
-    return ok;
+    const auto budget = retry_.give_up_after;
+    const auto start = budget.count() > 0 ? std::chrono::steady_clock::now()
+                                          : std::chrono::steady_clock::time_point{};
+    if (TryPublish(m)) return true;
+    if (budget.count() > 0) {
+      // The deadline counts from the first try: a write that blocked for the whole
+      // max_blocking_time before it was refused is given up at once.
+      while (std::chrono::steady_clock::now() - start < budget && !(retry_.stop && retry_.stop())) {
+        std::this_thread::sleep_for(retry_.pause);
+        if (TryPublish(m)) {
+          if (counted_) state_->publish_retried.fetch_add(1, std::memory_order_relaxed);
+          retried_.fetch_add(1, std::memory_order_relaxed);
+          return true;
+        }
+      }
+    }
+    CountRefused();
+    return false;
   }
   // Publish for a caller that retries the same sample until it is accepted (the lossless
   // replay): a refusal is not counted, since the sample is not lost yet; a caller that gives up
@@ -254,8 +287,11 @@ class Publisher {
   const std::string& topic() const { return topic_; }
   const std::string& profile() const { return profile_; }
   void set_recorder(Recorder* r) { recorder_.store(r, std::memory_order_release); }
+  // Set before the first Publish (Transport::CreatePublisher does, from EndpointOptions).
+  void set_retry(RetryPolicy policy) { retry_ = std::move(policy); }
   uint64_t published() const { return published_.load(std::memory_order_relaxed); }
-  uint64_t failed() const { return failed_.load(std::memory_order_relaxed); }  // refused
+  uint64_t failed() const { return failed_.load(std::memory_order_relaxed); }    // refused
+  uint64_t retried() const { return retried_.load(std::memory_order_relaxed); }  // then accepted
 
  protected:
   Publisher(std::string topic, std::string profile, std::shared_ptr<TransportState> state,
@@ -269,9 +305,10 @@ class Publisher {
  private:
   std::string topic_, profile_;
   std::shared_ptr<TransportState> state_;
-  std::atomic<uint64_t> published_{0}, failed_{0};
+  std::atomic<uint64_t> published_{0}, failed_{0}, retried_{0};
   std::atomic<Recorder*> recorder_{nullptr};
   const bool counted_;  // EndpointOptions::counted
+  RetryPolicy retry_;   // EndpointOptions::retry
   RecordTap tap_;
 };
 
@@ -394,6 +431,7 @@ class Transport {
     Complete<Msg>(&options);
     auto p = DoCreatePublisher(static_cast<const Msg*>(nullptr), options);
     p->set_recorder(recorder_);
+    p->set_retry(options.retry);
     return p;
   }
   template <class Msg>

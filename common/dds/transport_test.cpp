@@ -345,6 +345,63 @@ TEST(InMemoryTransport, InjectedStatusReachesSubscriberAndEvents) {
 // Endpoints share the transport's state: destroying the transport first is safe and they keep
 // working (the live transport has the same rule; FastDdsTransport.EndpointsMayOutliveTransport,
 // run under valgrind by dds_transport_destroy_order_valgrind).
+// A lossless write the middleware refuses at once (a full history, recycled shared-memory
+// buffers) is retried until its deadline: delivered once, not lost. Still refused at the
+// deadline (or when the policy's stop says so) it is given up and counted in publish_failed.
+// Without a policy (live) a refusal is final at once: the write never waits.
+TEST(InMemoryTransport, RefusedWritesAreRetriedUntilTheirDeadlineThenCountedLost) {
+  InMemoryTransport t;
+  auto sub = t.CreateSubscriber<msg::ArmStiffness>();
+  std::vector<msg::ArmStiffness> got;
+  const auto take = [&] { sub->Drain([&](const msg::ArmStiffness& m) { got.push_back(m); }); };
+
+  EndpointOptions lossless;
+  lossless.retry.give_up_after = std::chrono::seconds(60);
+  lossless.retry.pause = std::chrono::microseconds(100);
+  auto pub = t.CreatePublisher<msg::ArmStiffness>(lossless);
+  t.RefuseWrites(msg::kTopicStiffness, 7);
+  EXPECT_TRUE(pub->Publish(testing_msgs::StiffnessSample(1)));
+  EXPECT_EQ(t.writes_refused(), 7u);
+  take();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0], testing_msgs::StiffnessSample(1));
+  EXPECT_EQ(t.counters().published, 1u);
+  EXPECT_EQ(t.counters().publish_failed, 0u);
+  EXPECT_EQ(t.counters().publish_retried, 1u);
+  EXPECT_EQ(pub->retried(), 1u);
+
+  EndpointOptions short_deadline;
+  short_deadline.retry.give_up_after = std::chrono::milliseconds(30);
+  auto late = t.CreatePublisher<msg::ArmStiffness>(short_deadline);
+  t.RefuseWrites(msg::kTopicStiffness, 1'000'000'000);
+  EXPECT_FALSE(late->Publish(testing_msgs::StiffnessSample(2)));
+  EXPECT_GT(t.writes_refused(), 7u + 1u);  // retried before giving up
+  EXPECT_EQ(t.counters().publish_failed, 1u);
+  EXPECT_EQ(late->failed(), 1u);
+
+  EndpointOptions stopped = lossless;
+  stopped.retry.stop = [] { return true; };  // e.g. SIGTERM while a reader stalls
+  auto stopping = t.CreatePublisher<msg::ArmStiffness>(stopped);
+  uint64_t before = t.writes_refused();
+  EXPECT_FALSE(stopping->Publish(testing_msgs::StiffnessSample(3)));
+  EXPECT_EQ(t.writes_refused(), before + 1);  // one try, no retry
+  EXPECT_EQ(t.counters().publish_failed, 2u);
+
+  auto live = t.CreatePublisher<msg::ArmStiffness>();
+  before = t.writes_refused();
+  EXPECT_FALSE(live->Publish(testing_msgs::StiffnessSample(4)));
+  EXPECT_EQ(t.writes_refused(), before + 1);
+  EXPECT_EQ(t.counters().publish_failed, 3u);
+
+  t.RefuseWrites(msg::kTopicStiffness, 0);
+  EXPECT_TRUE(live->Publish(testing_msgs::StiffnessSample(5)));
+  take();
+  ASSERT_EQ(got.size(), 2u);  // what was given up never arrived
+  EXPECT_EQ(got[1], testing_msgs::StiffnessSample(5));
+  EXPECT_EQ(t.counters().published, 2u);
+  EXPECT_EQ(t.counters().publish_retried, 1u);
+}
+
 TEST(InMemoryTransport, EndpointsMayOutliveTransport) {
   std::unique_ptr<Subscriber<msg::Coactivation>> sub;
   std::unique_ptr<Publisher<msg::Coactivation>> pub;

@@ -11,3 +11,5 @@ function(tonus_service_executable)
   target_compile_options(tonus-${ARG_NAME} PRIVATE ${TONUS_WARNINGS})
   target_link_libraries(tonus-${ARG_NAME} PRIVATE tonus_service ${ARG_DEPS})
 endfunction()
+
+tonus_test(NAME service_test SOURCES service_test.cpp DEPS tonus_service)

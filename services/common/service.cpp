@@ -96,18 +96,31 @@ bool EveryReaderWired(const ServiceContext& ctx) {
   return true;
 }
 
+dds::RetryPolicy ServiceContext::LosslessRetry() const {
+  dds::RetryPolicy retry;
+  retry.give_up_after =
+      std::chrono::nanoseconds(static_cast<int64_t>(dds::kLosslessWriteDeadlineS * 1e9));
+  retry.stop = [shutdown = shutdown_] { return shutdown.requested(); };
+  return retry;
+}
+
 bool ReportTransportCounters(const ServiceContext& ctx) {
+  return ReportTransportCounters(ctx.transports(), ctx.node_counts(), ctx.flags().lossless);
+}
+
+bool ReportTransportCounters(const std::vector<std::shared_ptr<dds::TransportState>>& states,
+                             const NodeCounts& node, bool lossless) {
   bool clean = true;
-  if (ctx.node_counts().reported()) {
+  if (node.reported()) {
     msg::ProcessStatus s;
-    ctx.node_counts().CopyTo(&s);
+    node.CopyTo(&s);
     spdlog::info("node: inputs {}, outputs {} ({} invalid), failures {}", s.inputs, s.outputs,
                  s.invalid, s.failures);
   }
-  for (const auto& state : ctx.transports()) {
+  for (const auto& state : states) {
     const dds::TransportCounters c = state->counters();
     const bool lost = c.publish_failed > 0 || c.dropped > 0 || c.listener_errors > 0;
-    if (lost && ctx.flags().lossless) {
+    if (lost && lossless) {
       clean = false;
       spdlog::error("dds: {} -- samples LOST in a lossless run", c.ToString());
     } else if (lost || c.sample_lost > 0 || c.events_dropped > 0) {

@@ -90,7 +90,9 @@ class ServiceContext {
     return *transports_;
   }
   // Endpoint options for a topic: the live default profile, or the lossless replay profile with
-  // backpressure under --lossless. Every service creates its endpoints through this.
+  // backpressure under --lossless, where a publisher also retries a refused write until
+  // dds::kLosslessWriteDeadlineS after its first try (or SIGTERM) before giving it up (counted,
+  // then exit 3). Every service creates its endpoints through this.
   template <class Msg>
   dds::EndpointOptions Endpoint(std::size_t queue_capacity = 256) const {
     dds::EndpointOptions options;
@@ -98,9 +100,11 @@ class ServiceContext {
     if (flags_.lossless) {
       options.profile = dds::kProfileReplayLossless;
       options.overflow = dds::Overflow::kBackpressure;
+      options.retry = LosslessRetry();
     }
     return options;
   }
+  dds::RetryPolicy LosslessRetry() const;
 
  private:
   std::string name_;
@@ -116,6 +120,9 @@ class ServiceContext {
 // "dds: published N (failed F), received ..." of every transport ctx made; under --lossless
 // a failed publish or a dropped sample is an error (the run lost data): returns false then.
 bool ReportTransportCounters(const ServiceContext& ctx);
+// The same for given transport states and node counts (RunService prints ctx's on exit).
+bool ReportTransportCounters(const std::vector<std::shared_ptr<dds::TransportState>>& states,
+                             const NodeCounts& node, bool lossless);
 // True when no transport of `ctx` has a reader of a pipeline topic still without a writer.
 bool EveryReaderWired(const ServiceContext& ctx);
 

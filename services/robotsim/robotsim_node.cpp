@@ -92,6 +92,7 @@ RobotsimNode::RobotsimNode(const RobotsimNodeConfig& config, dds::Transport& tra
   started_ = config_.controller != "command" || !config_.start_on_adaptive;
   dds::EndpointOptions state = endpoint;
   state.profile.clear();  // live sensor stream (tonus_sensor_robot)
+  state.retry = {};       // ... whose writes never wait: the servo loop keeps its period
   state_pub_ = transport.CreatePublisher<msg::RobotState>(state);
   if (config_.publish_true_impedance)
     impedance_pub_ = transport.CreatePublisher<msg::ArmImpedance>(endpoint);
@@ -275,18 +276,23 @@ int RobotsimNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* count
       code = 3;
       break;
     }
+    // Transport events (matched, unmatched, lost samples...): taken every loop, so the event
+    // queue never fills and drops them (the exit line's "events dropped").
+    counters_.transport_events += service::LogStatusEvents(transport_, "robotsim");
     report();
     if (config_.stop_at_end && done()) break;
   }
+  counters_.transport_events += service::LogStatusEvents(transport_, "robotsim");
   report();
   state_pub_->WaitForAcknowledgments(std::chrono::milliseconds(200));
   if (impedance_pub_) impedance_pub_->WaitForAcknowledgments(std::chrono::milliseconds(200));
   const robotsim::ScenarioResult r = Result();
   spdlog::info(
       "steps {}, sim time {} s, commands {} ({} fallback), relaxed RMS force {} N, growth {}, "
-      "min delay margin {} s, overruns {}",
+      "min delay margin {} s, overruns {}, transport events {}",
       counters_.steps, sim_time_s_, counters_.commands, counters_.fallback_commands,
-      r.relaxed_rms_force_n, r.growth_ratio, r.min_delay_margin_s, counters_.overruns);
+      r.relaxed_rms_force_n, r.growth_ratio, r.min_delay_margin_s, counters_.overruns,
+      counters_.transport_events);
   // Failures: writes DDS refused (under --lossless, blocked past max_blocking_time): LOST.
   spdlog::log(counters_.publish_failures > 0 ? spdlog::level::warn : spdlog::level::info,
               "robot states published {}, impedances published {}, publish failures {}",

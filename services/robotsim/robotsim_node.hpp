@@ -54,6 +54,7 @@ struct RobotsimNodeCounters {
   uint64_t unstable_commands = 0;  // stability_margin <= 0 received
   uint64_t publish_failures = 0;
   uint64_t overruns = 0;
+  uint64_t transport_events = 0;  // middleware status events taken (and logged) by Run
 };
 
 class RobotsimNode {

@@ -11,9 +11,12 @@
 #include <unistd.h>
 
 #include <Eigen/Eigenvalues>
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dds/in_memory_transport.hpp"
@@ -50,6 +53,31 @@ TEST(RobotsimNode, PublishesStateAndTrueImpedanceAtTheirRates) {
   EXPECT_EQ(k[50].k[0], arm.k(0, 0));
   EXPECT_EQ(k[50].k[1], arm.k(0, 1));
   EXPECT_TRUE(k[50].valid);
+}
+
+// Run takes the transport's status events as they come: twice the event queue's capacity posted
+// while it runs, none dropped (before, robotsim never read them and the queue sat full).
+TEST(RobotsimNode, RunTakesEveryTransportEvent) {
+  dds::InMemoryTransport transport;
+  RobotsimNodeConfig config;
+  config.controller = "fixed_high";
+  RobotsimNode node(config, transport, {});
+  std::atomic<bool> stop{false};
+  std::thread run([&] { node.Run(service::ShutdownFlag(&stop)); });
+  const std::size_t burst = dds::Transport::kEventCapacity;
+  for (int round = 0; round < 2; ++round) {
+    for (std::size_t i = 0; i < burst; ++i)
+      transport.PostEvent(dds::StatusKind::kUnmatched, msg::kTopicAdmittance, 1, 0);
+    // Synchronised on the queue itself: the next burst only once Run took this one.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (transport.events().size() > 0 && std::chrono::steady_clock::now() < give_up)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  stop = true;
+  run.join();
+  EXPECT_EQ(node.counters().transport_events, 2 * burst);
+  EXPECT_EQ(transport.counters().events_dropped, 0u);
+  EXPECT_EQ(transport.counters().unmatched, 2 * burst);
 }
 
 TEST(RobotsimNode, RendersTheCommandedAdmittanceLikeTheLibraryRobot) {
