@@ -50,11 +50,13 @@ NetworkWait WaitForReachableInterface(double timeout_s, double poll_s) {
   using Clock = std::chrono::steady_clock;
   const Clock::time_point start = Clock::now();
   NetworkWait wait;
-  for (;;) {
+  for (bool first = true;; first = false) {
     wait.interfaces = Ipv4Interfaces();
     wait.reachable = HasReachableInterface(wait.interfaces);
-    wait.waited_s = std::chrono::duration<double>(Clock::now() - start).count();
-    if (wait.reachable || wait.waited_s >= timeout_s) return wait;
+    // 0 when the first look found one: only time spent sleeping for it counts as waiting.
+    wait.waited_s = first ? 0.0 : std::chrono::duration<double>(Clock::now() - start).count();
+    if (wait.reachable || std::chrono::duration<double>(Clock::now() - start).count() >= timeout_s)
+      return wait;
     std::this_thread::sleep_for(std::chrono::duration<double>(poll_s));
   }
 }

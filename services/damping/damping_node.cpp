@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -82,8 +83,7 @@ std::size_t DampingNode::ProcessPending() {
       }
     }
   }
-  posture_sub_->Drain([this](const msg::ArmPosture& p) { postures_.Insert(p); });
-  coactivation_sub_->Drain([this](const msg::Coactivation& c) { coactivations_.Insert(c); });
+  TakeInputs();
   const auto on_stiffness = [this](const msg::ArmStiffness& s) {
     ++counters_.stiffness;
     if (config_.mode == service::PairingMode::kLive) {  // never held: the newest inputs now
@@ -114,12 +114,28 @@ std::size_t DampingNode::ProcessPending() {
     while (pending_.size() < pending_.capacity() && stiffness_sub_->Take(&s)) {
       on_stiffness(s);
       Release(false);
+      TakeInputs();  // what was released may have made room in the rings
+      Release(false);
     }
+    TakeInputs();
   } else {
     stiffness_sub_->Drain(on_stiffness);
   }
   Release(false);
   return published_this_call_;
+}
+
+void DampingNode::TakeInputs() {
+  if (!lossless_) {
+    posture_sub_->Drain([this](const msg::ArmPosture& p) { postures_.Insert(p); });
+    coactivation_sub_->Drain([this](const msg::Coactivation& c) { coactivations_.Insert(c); });
+    return;
+  }
+  // Lossless: nothing a stiffness still to come pairs with leaves the rings (stamp_ring.hpp).
+  service::TakeWithoutLoss(&postures_, released_stamp_,
+                           [this](msg::ArmPosture* p) { return posture_sub_->Take(p); });
+  service::TakeWithoutLoss(&coactivations_, released_stamp_,
+                           [this](msg::Coactivation* c) { return coactivation_sub_->Take(c); });
 }
 
 void DampingNode::Release(bool flush_all) {
@@ -137,6 +153,7 @@ void DampingNode::Release(bool flush_all) {
 }
 
 void DampingNode::Emit(const msg::ArmStiffness& s) {
+  released_stamp_ = std::max(released_stamp_, s.stamp_ns);
   msg::ArmImpedance out;
   out.stamp_ns = s.stamp_ns;
   out.source_stamp_ns = s.source_stamp_ns;

@@ -9,6 +9,7 @@
 // by max_coactivation_age_s).
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -64,6 +65,8 @@ class DampingNode {
   const arm::ArmParameters& arm() const { return arm_; }
 
  private:
+  // Postures and coactivations into their rings (lossless: without dropping a needed one).
+  void TakeInputs();
   void Release(bool flush_all);
   void Emit(const msg::ArmStiffness& stiffness);
 
@@ -82,6 +85,8 @@ class DampingNode {
   service::StampRing<msg::Coactivation> coactivations_;
   service::StampRing<msg::ArmStiffness> pending_;
   int64_t newest_stiffness_stamp_ = 0;
+  // Stamp of the last stiffness paired (ns): older inputs a newer one stands in for may go.
+  int64_t released_stamp_ = std::numeric_limits<int64_t>::min();
   bool lossless_ = false;  // backpressure endpoints (--lossless): never time a pairing out
   bool calibration_applied_ = false;  // an arm from the calibration topic is in use
   bool waiting_logged_ = false;

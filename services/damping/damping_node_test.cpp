@@ -44,9 +44,10 @@ struct Harness {
   std::unique_ptr<dds::Publisher<msg::Coactivation>> coact_pub;
   std::unique_ptr<dds::Publisher<msg::Calibration>> cal_pub;
   std::unique_ptr<dds::Subscriber<msg::ArmImpedance>> out;
-  explicit Harness(const DampingNodeConfig& config) {
+  explicit Harness(const DampingNodeConfig& config,
+                   const dds::EndpointOptions& endpoint = dds::EndpointOptions{}) {
     out = transport.CreateSubscriber<msg::ArmImpedance>({"", "", 4096, dds::Overflow::kDropNewest});
-    node = std::make_unique<DampingNode>(config, GridTable(), transport, dds::EndpointOptions{});
+    node = std::make_unique<DampingNode>(config, GridTable(), transport, endpoint);
     stiffness_pub = transport.CreatePublisher<msg::ArmStiffness>();
     posture_pub = transport.CreatePublisher<msg::ArmPosture>();
     coact_pub = transport.CreatePublisher<msg::Coactivation>();
@@ -146,6 +147,51 @@ TEST(DampingNode, LookupEqualsTheTableAtTheForwardKinematicsOfThePosture) {
   ASSERT_EQ(one.size(), 1u);
   EXPECT_NEAR(one[0].d[0], 10.0 + 3 * 2 + 20 * 2, 1e-6);  // ix = 2, level 2
   EXPECT_NEAR(one[0].d[4], 7.0 + 2 * 1 + 15 * 2, 1e-6);   // iy = 1
+}
+
+// Lossless (backpressure endpoints): postures that ran far ahead of their stiffness stay in the
+// middleware until no stiffness still to come can need them, so every impedance gets the
+// posture of its own stamp however small the ring. A ring that drops (the live path, and the
+// lossless one before) kept only the newest 4 of 12 here: 8 impedances without their posture,
+// what a max-speed replay across hosts did to 66 impedances (integration_multihost_test).
+TEST(DampingNode, LosslessKeepsEveryPostureAStiffnessStillToComeNeeds) {
+  DampingNodeConfig config;
+  config.posture_ring = 4;
+  config.arm_from_calibration = false;
+  dds::EndpointOptions lossless;
+  lossless.overflow = dds::Overflow::kBackpressure;
+  Harness h(config, lossless);
+  const int64_t t0 = 1'000'000'000LL, dt = 20'000'000LL;
+  const arm::JointVector q = PostureAt(0.0, 0.3);
+  msg::Coactivation c;
+  c.valid = true;
+  c.level = 1;
+  for (int i = 0; i < 14; ++i) {  // coactivation already past every stamp
+    c.stamp_ns = t0 + i * dt - 1'000'000;
+    h.coact_pub->Publish(c);
+  }
+  for (int i = 0; i < 12; ++i) {  // every posture before any stiffness
+    msg::ArmPosture p;
+    p.stamp_ns = t0 + i * dt;
+    for (int j = 0; j < 7; ++j) p.q[static_cast<std::size_t>(j)] = q[j] + 1e-3 * i;
+    p.valid = true;
+    h.posture_pub->Publish(p);
+  }
+  h.node->ProcessPending();  // the ring fills; the rest waits in the subscriber's queue
+  for (int i = 0; i < 12; ++i) {
+    msg::ArmStiffness s;
+    s.stamp_ns = t0 + i * dt;
+    s.valid = true;
+    h.stiffness_pub->Publish(s);
+  }
+  for (int round = 0; round < 4; ++round) h.node->ProcessPending();
+  const auto out = h.Outputs();
+  ASSERT_EQ(out.size(), 12u);
+  EXPECT_EQ(h.node->counters().no_posture, 0u);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].stamp_ns, t0 + static_cast<int64_t>(i) * dt);
+    EXPECT_TRUE(out[i].valid) << i;
+  }
 }
 
 TEST(DampingNode, FlagsExtrapolatedAndInvalid) {

@@ -77,6 +77,10 @@ class StampRing {
     --size_;
   }
   void Clear() { head_ = size_ = 0; }
+  // True when dropping the oldest message loses nothing a primary stamped after `released` (the
+  // stamp of the last primary paired) can be paired with: a newer message at or before
+  // `released` exists, and every later primary pairs with that one or a newer one.
+  bool OldestIsObsolete(int64_t released) const { return size_ >= 2 && At(1).stamp_ns <= released; }
 
  private:
   Msg& At(std::size_t i) { return ring_[(head_ + i) % ring_.size()]; }
@@ -98,6 +102,23 @@ const Msg* Paired(const StampRing<Msg>& ring, int64_t t_ns, bool live) {
 inline bool PairedAgeWithin(int64_t t_ns, int64_t input_ns, int64_t max_age_ns, bool live) {
   const int64_t age = t_ns - input_ns;
   return (live ? std::llabs(age) : age) <= max_age_ns;
+}
+
+// Lossless (mode replay under --lossless): takes messages with `take(Msg*)` into `ring` only
+// while that drops nothing a primary still to come may pair with (OldestIsObsolete); the rest
+// stays in the middleware's keep-all history, which holds the writer back. A ring that dropped
+// instead made the pairs depend on how far this input ran ahead of the primaries (a max-speed
+// replay across hosts: 66 impedances without their posture, docs/services-control.md). Returns
+// how many were taken.
+template <class Msg, class Take>
+std::size_t TakeWithoutLoss(StampRing<Msg>* ring, int64_t released, Take&& take) {
+  std::size_t n = 0;
+  Msg m;
+  while ((ring->size() < ring->capacity() || ring->OldestIsObsolete(released)) && take(&m)) {
+    ring->Insert(m);
+    ++n;
+  }
+  return n;
 }
 
 }  // namespace tonus::service

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -164,8 +165,7 @@ std::size_t StiffnessNode::ProcessPending() {
                        "topic (version " + std::to_string(c.version) + ")");
     }
   }
-  coactivation_sub_->Drain([this](const msg::Coactivation& c) { coactivations_.Insert(c); });
-  if (robot_sub_) robot_sub_->Drain([this](const msg::RobotState& s) { robot_states_.Insert(s); });
+  TakeInputs();
   if (lossless_) {
     // Lossless replay: a posture waits for its coactivation however long that takes (the
     // coactivation service holds its stream back until the MVC phase is over); while the hold
@@ -175,12 +175,28 @@ std::size_t StiffnessNode::ProcessPending() {
     while (pending_.size() < pending_.capacity() && posture_sub_->Take(&p)) {
       OnPosture(p);
       Release(false);
+      TakeInputs();  // what was released may have made room in the coactivation ring
+      Release(false);
     }
+    TakeInputs();
   } else {
     posture_sub_->Drain([this](const msg::ArmPosture& p) { OnPosture(p); });
   }
   Release(false);
   return published_this_call_;
+}
+
+void StiffnessNode::TakeInputs() {
+  if (lossless_) {
+    // Nothing a posture still to come pairs with leaves the ring (stamp_ring.hpp).
+    service::TakeWithoutLoss(&coactivations_, released_stamp_,
+                             [this](msg::Coactivation* c) { return coactivation_sub_->Take(c); });
+  } else {
+    coactivation_sub_->Drain([this](const msg::Coactivation& c) { coactivations_.Insert(c); });
+  }
+  // Robot states stay drained: their writer (tonus-robotsim) is a live 1 kHz stream whose
+  // samples a held-back reader would only see dropped.
+  if (robot_sub_) robot_sub_->Drain([this](const msg::RobotState& s) { robot_states_.Insert(s); });
 }
 
 void StiffnessNode::OnPosture(const msg::ArmPosture& posture) {
@@ -218,6 +234,7 @@ void StiffnessNode::Release(bool flush_all) {
 }
 
 void StiffnessNode::Emit(const msg::ArmPosture& posture) {
+  released_stamp_ = std::max(released_stamp_, posture.stamp_ns);
   if (estimator_ == nullptr) {
     ++counters_.dropped_no_calibration;
     const int64_t now = dds::SteadyNowNs();

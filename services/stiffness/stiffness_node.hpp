@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -96,6 +97,8 @@ class StiffnessNode {
   std::string ArmMismatch(const arm::ArmParameters& arm) const;
   void OnPosture(const msg::ArmPosture& posture);
   // Publishes held postures whose pairing is final (flush_all: every held one).
+  // Coactivations (lossless: without dropping a needed one) and robot states into their rings.
+  void TakeInputs();
   void Release(bool flush_all);
   void Emit(const msg::ArmPosture& posture);
 
@@ -112,6 +115,8 @@ class StiffnessNode {
   service::StampRing<msg::RobotState> robot_states_;
   service::StampRing<msg::ArmPosture> pending_;
   int64_t newest_posture_stamp_ = 0;
+  // Stamp of the last posture paired (ns): older inputs a newer one stands in for may go.
+  int64_t released_stamp_ = std::numeric_limits<int64_t>::min();
   bool lossless_ = false;  // backpressure endpoints (--lossless): never time a pairing out
   bool any_posture_ = false;
   uint32_t calibration_version_ = 0;
