@@ -61,10 +61,16 @@ else
   cat "$out/viz.log" >&2
   viz_pid=""
 fi
+# Each replayed topic's readers: its service (posture, coactivation) and, when it runs, the live
+# view. Waiting for one only let the replay start when tonus-viz had matched and a service not
+# yet: the service lost its first ~0.35 s, which moved the MVC window (every coactivation
+# invalid, 0 valid estimates in one run).
+sensor_readers=1
+[[ -n "${viz_pid:-}" ]] && sensor_readers=2
 echo "== replaying $recording at speed $speed"
 "$bin/tonus-replay" --domain "$domain" --myo-upper "$recording/upper_arm" \
   --myo-forearm "$recording/forearm" --robot "$recording/robot_state.csv" --speed "$speed" \
-  --wait-subscribers 1 --wait-timeout 60 --summary "$out/replay_summary.yaml" --log-level warn
+  --wait-subscribers "$sensor_readers" --wait-timeout 60 --summary "$out/replay_summary.yaml" --log-level warn
 sleep 2  # the last estimates reach the subscriber (they are 10-20 ms behind the replay)
 if [[ -n "${viz_pid:-}" && "${TONUS_VIZ_HOLD:-0}" != 0 ]]; then
   echo "== the live view stays up for ${TONUS_VIZ_HOLD} s"
