@@ -50,8 +50,13 @@ int main(int argc, char** argv) {
         reader.Integer("viz.port", &s.ws_port);
         reader.Integer("viz.http_port", &s.http_port);
         int64_t queue_frames = static_cast<int64_t>(s.client_queue_frames);
-        reader.Integer("viz.client_queue_frames", &queue_frames);
-        s.client_queue_frames = queue_frames > 0 ? static_cast<std::size_t>(queue_frames) : 0;
+        if (reader.Integer("viz.client_queue_frames", &queue_frames)) {
+          // Refused here, naming the value: clamped to 0 it reached IsValid as "= 0".
+          if (queue_frames < 1)
+            reader.Fail("viz.client_queue_frames",
+                        std::to_string(queue_frames) + " frames must be >= 1");
+          s.client_queue_frames = static_cast<std::size_t>(queue_frames);
+        }
         reader.Integer("viz.send_buffer_bytes", &s.send_buffer_bytes);
         int64_t dds_queue = static_cast<int64_t>(config.dds_queue);
         reader.Integer("viz.dds_queue", &dds_queue);

@@ -4,7 +4,7 @@ add_dependencies(cli_estimate_test tonus)
 # Bad inputs refused with their bound (issue 13 §2): the tonus tool, services' flags and configs.
 tonus_test(NAME cli_input_checks_test SOURCES input_checks_cli_test.cpp DEPS tonus_core)
 foreach(_bin tonus tonus-posture tonus-damping tonus-replay tonus-record tonus-monitor tonus-bench
-             tonus-dds-ping)
+             tonus-dds-ping tonus-viz)
   if(TARGET ${_bin})
     add_dependencies(cli_input_checks_test ${_bin})
   endif()

@@ -135,6 +135,13 @@ TEST(CliInputChecks, DampingServiceRefusesNegativeDampingTable) {
                 {table + ":", "D_H", "-62930", "not positive definite"});
 }
 
+TEST(CliInputChecks, VizRefusesANegativeClientQueueNamingIt) {
+  const std::string config = Temp("viz_queue.yaml");
+  std::ofstream(config) << "viz:\n  client_queue_frames: -5\n";
+  ExpectRefused(Bin("tonus-viz") + " --domain 231 --config " + config,
+                {config, "viz.client_queue_frames", "-5", ">= 1"});
+}
+
 TEST(CliInputChecks, UnknownKeysInCalibrationAndArmFilesAreRefused) {
   std::ifstream in(kCalibration);
   std::stringstream text;
