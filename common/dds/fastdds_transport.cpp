@@ -116,7 +116,9 @@ void ApplySecurity(const DdsConfig& config, fdds::DomainParticipantQos* pqos) {
 // Discovery Server client (docs/deployment-hosts.md): the participant announces itself to, and
 // learns its peers from, one server at config.discovery_server instead of multicasting. The
 // server's GUID prefix is the one `fastdds discovery -i ID` gives server ID.
-void ApplyDiscoveryServer(const DdsConfig& config, fdds::DomainParticipantQos* pqos) {
+// Returns the server's address, parsed.
+DiscoveryServerAddress ApplyDiscoveryServer(const DdsConfig& config,
+                                            fdds::DomainParticipantQos* pqos) {
   DiscoveryServerAddress address;
   const std::string error = ParseDiscoveryServer(config.discovery_server, &address);
   if (!error.empty()) throw std::runtime_error("DDS: discovery server " + error);
@@ -133,14 +135,13 @@ void ApplyDiscoveryServer(const DdsConfig& config, fdds::DomainParticipantQos* p
   discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
   discovery.m_DiscoveryServers.clear();
   discovery.m_DiscoveryServers.push_back(server);
+  return address;
 }
 
 // A client of a server on another host needs an interface that host can reach before its
 // participant exists (network_interfaces.hpp): waits for one, or throws naming what runs.
-double WaitForNetworkOfRemoteServer(const DdsConfig& config) {
-  if (config.discovery_server.empty() || config.transport == TransportKind::kShm) return 0.0;
-  DiscoveryServerAddress address;
-  if (!ParseDiscoveryServer(config.discovery_server, &address).empty()) return 0.0;
+double WaitForNetworkOfRemoteServer(const DdsConfig& config,
+                                    const DiscoveryServerAddress& address) {
   if (address.ip.rfind("127.", 0) == 0) return 0.0;  // the server is on this host
   const NetworkWait wait = WaitForReachableInterface(config.network_wait_s);
   if (!wait.reachable)
@@ -585,8 +586,9 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
     pqos.flow_controllers().push_back(fc);
   }
   if (!config.security_dir.empty()) ApplySecurity(config, &pqos);
-  if (!config.discovery_server.empty()) ApplyDiscoveryServer(config, &pqos);
-  impl_->network_waited_s = WaitForNetworkOfRemoteServer(config);
+  if (!config.discovery_server.empty())  // IsValid: never with transport shm
+    impl_->network_waited_s =
+        WaitForNetworkOfRemoteServer(config, ApplyDiscoveryServer(config, &pqos));
   impl_->participant = factory->create_participant(config.domain_id, pqos);
   if (impl_->participant == nullptr)
     throw std::runtime_error(

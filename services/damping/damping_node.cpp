@@ -126,16 +126,9 @@ std::size_t DampingNode::ProcessPending() {
 }
 
 void DampingNode::TakeInputs() {
-  if (!lossless_) {
-    posture_sub_->Drain([this](const msg::ArmPosture& p) { postures_.Insert(p); });
-    coactivation_sub_->Drain([this](const msg::Coactivation& c) { coactivations_.Insert(c); });
-    return;
-  }
   // Lossless: nothing a stiffness still to come pairs with leaves the rings (stamp_ring.hpp).
-  service::TakeWithoutLoss(&postures_, released_stamp_,
-                           [this](msg::ArmPosture* p) { return posture_sub_->Take(p); });
-  service::TakeWithoutLoss(&coactivations_, released_stamp_,
-                           [this](msg::Coactivation* c) { return coactivation_sub_->Take(c); });
+  service::FeedRing(&postures_, posture_sub_.get(), lossless_, released_stamp_);
+  service::FeedRing(&coactivations_, coactivation_sub_.get(), lossless_, released_stamp_);
 }
 
 void DampingNode::Release(bool flush_all) {

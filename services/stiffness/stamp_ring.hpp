@@ -121,4 +121,14 @@ std::size_t TakeWithoutLoss(StampRing<Msg>* ring, int64_t released, Take&& take)
   return n;
 }
 
+// What a pairing node does with a secondary input each pass: under --lossless takes it without
+// loss (above), live drains everything `sub` (a dds::Subscriber<Msg>) holds into the ring.
+template <class Msg, class Subscriber>
+void FeedRing(StampRing<Msg>* ring, Subscriber* sub, bool lossless, int64_t released) {
+  if (lossless)
+    TakeWithoutLoss(ring, released, [sub](Msg* m) { return sub->Take(m); });
+  else
+    sub->Drain([ring](const Msg& m) { ring->Insert(m); });
+}
+
 }  // namespace tonus::service

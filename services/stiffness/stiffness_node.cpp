@@ -187,13 +187,8 @@ std::size_t StiffnessNode::ProcessPending() {
 }
 
 void StiffnessNode::TakeInputs() {
-  if (lossless_) {
-    // Nothing a posture still to come pairs with leaves the ring (stamp_ring.hpp).
-    service::TakeWithoutLoss(&coactivations_, released_stamp_,
-                             [this](msg::Coactivation* c) { return coactivation_sub_->Take(c); });
-  } else {
-    coactivation_sub_->Drain([this](const msg::Coactivation& c) { coactivations_.Insert(c); });
-  }
+  // Lossless: nothing a posture still to come pairs with leaves the ring (stamp_ring.hpp).
+  service::FeedRing(&coactivations_, coactivation_sub_.get(), lossless_, released_stamp_);
   // Robot states stay drained: their writer (tonus-robotsim) is a live 1 kHz stream whose
   // samples a held-back reader would only see dropped.
   if (robot_sub_) robot_sub_->Drain([this](const msg::RobotState& s) { robot_states_.Insert(s); });

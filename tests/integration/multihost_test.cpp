@@ -204,32 +204,29 @@ struct Ping {
   double one_way_p50_us = 0;
 };
 
-// tonus-dds-ping across hosts: pong on the robot host, ping on the wearable host, on the
-// best-effort robot-state profile. Reads its result line (what arrived back, counted).
-Ping PingAcross(const Hosts& hosts, int domain, const std::string& dir, const std::string& tag) {
-  const std::vector<std::string> common = {"--domain",           std::to_string(domain),
-                                           "--discovery-server", kServer,
-                                           "--profile",          "tonus_sensor_robot"};
-  std::vector<std::string> pong = {launch::Bin("tonus-dds-ping"), "--role", "pong"};
-  pong.insert(pong.end(), common.begin(), common.end());
-  launch::ChildProcess pong_process(InNetns(hosts.Ns("r"), pong), dir + "/pong_" + tag + ".log");
-  std::vector<std::string> ping = {launch::Bin("tonus-dds-ping"),
+// tonus-dds-ping as `role` ("ping" with its sample counts, or "pong") through the discovery
+// server `server`, on the best-effort robot-state profile.
+std::vector<std::string> PingArgs(const std::string& role, int domain, const std::string& server,
+                                  int samples = 0, int warmup = 0) {
+  std::vector<std::string> argv = {launch::Bin("tonus-dds-ping"),
                                    "--role",
-                                   "ping",
-                                   "--samples",
-                                   "400",
-                                   "--warmup",
-                                   "20",
-                                   "--period-ms",
-                                   "2"};
-  ping.insert(ping.end(), common.begin(), common.end());
-  launch::ChildProcess ping_process(InNetns(hosts.Ns("w"), ping), dir + "/ping_" + tag + ".log");
-  const auto code = ping_process.Wait(std::chrono::seconds(120));
-  pong_process.Stop(std::chrono::seconds(5));
+                                   role,
+                                   "--domain",
+                                   std::to_string(domain),
+                                   "--discovery-server",
+                                   server,
+                                   "--profile",
+                                   "tonus_sensor_robot"};
+  if (role == "ping")
+    argv.insert(argv.end(), {"--samples", std::to_string(samples), "--warmup",
+                             std::to_string(warmup), "--period-ms", "2"});
+  return argv;
+}
+
+// The result line of a ping's log (what arrived back, counted); -1 counts when it has none.
+Ping ParsePing(const std::string& log) {
   Ping r;
-  if (!code) return r;
   std::smatch m;
-  const std::string log = ping_process.Log();
   if (std::regex_search(log, m, std::regex("sent (\\d+) received (\\d+) lost (\\d+)"))) {
     r.sent = std::stoi(m[1].str());
     r.received = std::stoi(m[2].str());
@@ -238,6 +235,18 @@ Ping PingAcross(const Hosts& hosts, int domain, const std::string& dir, const st
   if (std::regex_search(log, m, std::regex("one-way ~ p50 ([0-9.]+)")))
     r.one_way_p50_us = std::stod(m[1].str());
   return r;
+}
+
+// tonus-dds-ping across hosts: pong on the robot host, ping on the wearable host.
+Ping PingAcross(const Hosts& hosts, int domain, const std::string& dir, const std::string& tag) {
+  launch::ChildProcess pong_process(InNetns(hosts.Ns("r"), PingArgs("pong", domain, kServer)),
+                                    dir + "/pong_" + tag + ".log");
+  launch::ChildProcess ping_process(
+      InNetns(hosts.Ns("w"), PingArgs("ping", domain, kServer, 400, 20)),
+      dir + "/ping_" + tag + ".log");
+  const auto code = ping_process.Wait(std::chrono::seconds(120));
+  pong_process.Stop(std::chrono::seconds(5));
+  return code ? ParsePing(ping_process.Log()) : Ping();
 }
 
 std::size_t Rows(const std::string& csv) { return core::ReadCsv(csv).rows.size(); }
@@ -430,37 +439,24 @@ TEST_F(MultiHost, AServiceStartedBeforeItsLinkIsUpJoinsOnceItIs) {
   launch::ChildProcess server(
       InNetns(a, {kDiscoveryServer, "-i", "0", "-l", "10.93.0.1", "-p", "11811"}),
       dir + "/discovery.log");
-  const std::vector<std::string> common = {"--domain",           std::to_string(domain),
-                                           "--discovery-server", "10.93.0.1:11811",
-                                           "--profile",          "tonus_sensor_robot"};
-  std::vector<std::string> pong = {launch::Bin("tonus-dds-ping"), "--role", "pong"};
-  pong.insert(pong.end(), common.begin(), common.end());
-  launch::ChildProcess pong_process(InNetns(b, pong), dir + "/pong.log");
+  const std::string server_address = "10.93.0.1:11811";
+  launch::ChildProcess pong_process(InNetns(b, PingArgs("pong", domain, server_address)),
+                                    dir + "/pong.log");
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   ASSERT_TRUE(pong_process.Running()) << "the pong gave up before its link came up:\n"
                                       << pong_process.Log();
   MustSh("ip -n " + b + " link set eth0 up");
-  std::vector<std::string> ping = {launch::Bin("tonus-dds-ping"),
-                                   "--role",
-                                   "ping",
-                                   "--samples",
-                                   "100",
-                                   "--warmup",
-                                   "10",
-                                   "--period-ms",
-                                   "2"};
-  ping.insert(ping.end(), common.begin(), common.end());
-  launch::ChildProcess ping_process(InNetns(a, ping), dir + "/ping.log");
+  launch::ChildProcess ping_process(InNetns(a, PingArgs("ping", domain, server_address, 100, 10)),
+                                    dir + "/ping.log");
   const auto code = ping_process.Wait(std::chrono::seconds(90));
   pong_process.Stop(std::chrono::seconds(5));
   StopDiscoveryServer(&server);
   ASSERT_TRUE(code.has_value()) << "ping did not finish";
   ASSERT_EQ(*code, 0) << ping_process.Log() << "\n---- pong\n" << pong_process.Log();
-  std::smatch m;
-  const std::string log = ping_process.Log();
-  ASSERT_TRUE(std::regex_search(log, m, std::regex("sent (\\d+) received (\\d+)"))) << log;
-  EXPECT_EQ(std::stoi(m[1].str()), 100);
-  EXPECT_GE(std::stoi(m[2].str()), 50) << "the late host's pong was unreachable:\n" << log;
+  const Ping r = ParsePing(ping_process.Log());
+  ASSERT_GE(r.sent, 0) << "no result line:\n" << ping_process.Log();
+  EXPECT_EQ(r.sent, 100);
+  EXPECT_GE(r.received, 50) << "the late host's pong was unreachable:\n" << ping_process.Log();
   launch::RemoveTree(dir);
 }
 
