@@ -246,7 +246,7 @@ void PipelineRun::StartReplay(const std::vector<std::string>& extra_args) {
                                    "--summary",
                                    ReplaySummary(),
                                    "--wait-subscribers",
-                                   "1",
+                                   std::to_string(options_.wait_subscribers),
                                    "--wait-timeout",
                                    "90"};
   for (const auto& a : CommonArgs(options_)) argv.push_back(a);

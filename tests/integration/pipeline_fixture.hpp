@@ -28,6 +28,10 @@ struct PipelineOptions {
   std::string recording = std::string(TONUS_SOURCE_DIR) + "/replay/data/session-p5p7";
   bool with_cyclone = false;  // also start tests/cyclone_tap (needs a UDP participant profile)
   double replay_speed = 0.0;  // 0 = --max-speed
+  // Readers each replayed topic must have matched before the replay sends (--wait-subscribers):
+  // the service reading it, plus one per extra sensor reader the test starts (e.g. tonus-viz,
+  // which reads every topic: waiting for one let the replay start before posture had matched).
+  int wait_subscribers = 1;
   // replay|live: --mode of posture, stiffness, damping and the retuner; "" = their configs'.
   std::string mode;
   // Also without lossless: start the replay only once every service's readers have matched

@@ -143,7 +143,8 @@ class VizLive : public ::testing::Test {
     node_ = Which({"node", "nodejs"});
     chromium_ = Which({"chromium", "chromium-browser"});
     PipelineOptions o;
-    o.replay_speed = 1.0;  // real time: what a session looks like (23.5 s)
+    o.replay_speed = 1.0;    // real time: what a session looks like (23.5 s)
+    o.wait_subscribers = 2;  // each sensor topic's service and tonus-viz (started below)
     run_ = new PipelineRun("viz_live", o);
     const std::string dir = run_->dir();
     std::vector<std::string> viz = {launch::Bin("tonus-viz"),
