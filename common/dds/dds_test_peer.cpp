@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "dds/fastdds_transport.hpp"
+#include "dds/fault_injection.hpp"
 #include "dds/test_messages.hpp"
 
 using namespace tonus;
@@ -46,6 +47,11 @@ int RunPub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double 
       std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(period_ms));
   }
   const bool acked = pub->WaitForAcknowledgments(std::chrono::seconds(static_cast<int>(timeout_s)));
+  // Which readers came and went while writing (a reader unmatched early is a loss cause).
+  dds::StatusEvent e;
+  while (t.events().TryPop(&e))
+    std::printf("pub: event %s on %s total %d current %d\n", dds::ToString(e.kind),
+                std::string(e.topic.View()).c_str(), e.total_count, e.current_count);
   std::printf("pub: published %d, all acknowledged: %s, matched %d\n", count, acked ? "yes" : "no",
               pub->matched());
   std::fflush(stdout);
@@ -172,7 +178,17 @@ int main(int argc, char** argv) {
   app.add_option("--consume-us", consume_us, "subscriber: us spent per sample");
   app.add_option("--flow-bytes", config.flow_max_bytes_per_period,
                  "writer: byte budget per 10 ms (a flow controller: asynchronous publishing)");
+  std::vector<int> join_loss{2, 0};
+  app.add_option("--join-loss", join_loss,
+                 "UDP: lose every EVERY-th of the first WITHIN messages to each destination")
+      ->expected(2);
   CLI11_PARSE(app, argc, argv);
+  try {
+    tonus::dds::testing::SetJoinLoss(join_loss[0], join_loss[1]);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: --join-loss: %s\n", role.c_str(), e.what());
+    return 2;
+  }
   if (backpressure) eo.overflow = tonus::dds::Overflow::kBackpressure;
   config.participant_profile = participant;
   config.participant_name = "tonus_test_" + role;

@@ -3,6 +3,7 @@
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastdds/rtps/transport/test_UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
 #include <atomic>
@@ -43,6 +44,7 @@
 #include "RobotState_PubSubTypes.h"
 #include "dds/convert.hpp"
 #include "dds/fastdds_log.hpp"
+#include "dds/fault_injection.hpp"
 #include "dds/network_interfaces.hpp"
 
 namespace tonus::dds {
@@ -209,7 +211,60 @@ struct FastDdsTransport::Impl {
   }
 };
 
+namespace testing {
 namespace {
+std::mutex join_loss_mutex;
+JoinLoss join_loss;
+}  // namespace
+void SetJoinLoss(int every, int within) {
+  if (every < 2 || within < 0 || within > 1000000)
+    throw std::invalid_argument("join loss: every = " + std::to_string(every) +
+                                ", within = " + std::to_string(within) +
+                                " (want every >= 2 and within in [0, 1000000])");
+  std::lock_guard<std::mutex> lock(join_loss_mutex);
+  join_loss = JoinLoss{every, within};
+}
+JoinLoss GetJoinLoss() {
+  std::lock_guard<std::mutex> lock(join_loss_mutex);
+  return join_loss;
+}
+}  // namespace testing
+
+namespace {
+
+// testing::SetJoinLoss: each UDPv4 transport of the participant becomes a test_UDPv4Transport
+// with the same interfaces and buffers that loses every `every`-th of the first `within` messages
+// to each destination.
+void UseJoinLoss(const testing::JoinLoss& loss, fdds::DomainParticipantQos* pqos) {
+  struct Sent {
+    std::mutex mutex;
+    std::map<std::pair<std::string, uint32_t>, int> count;  // (address, port) -> messages
+  };
+  auto sent = std::make_shared<Sent>();
+  bool replaced = false;
+  // The descriptors from the XML are shared with the profile registry: replace, not modify.
+  for (auto& descriptor : pqos->transport().user_transports) {
+    const auto udp =
+        std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(descriptor);
+    if (!udp) continue;
+    auto lossy = std::make_shared<eprosima::fastdds::rtps::test_UDPv4TransportDescriptor>();
+    lossy->interfaceWhiteList = udp->interfaceWhiteList;
+    lossy->sendBufferSize = udp->sendBufferSize;
+    lossy->receiveBufferSize = udp->receiveBufferSize;
+    lossy->maxMessageSize = udp->maxMessageSize;
+    lossy->locator_filter_ = [sent, loss](const eprosima::fastdds::rtps::Locator& to) {
+      std::lock_guard<std::mutex> lock(sent->mutex);
+      const int n = ++sent->count[{eprosima::fastrtps::rtps::IPLocator::toIPv4string(to), to.port}];
+      return n <= loss.within && n % loss.every == 0;
+    };
+    descriptor = lossy;
+    replaced = true;
+  }
+  if (!replaced)
+    throw std::runtime_error(
+        "DDS: a join loss needs a UDPv4 transport, and the participant has none (profile or "
+        "dds.transport: use udp or both)");
+}
 
 // Under security a refused endpoint is most often one the role's permissions do not allow.
 std::string NotPermittedHint(const FastDdsTransport::Impl& impl, const char* what) {
@@ -244,7 +299,9 @@ class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListe
 
  public:
   FastPublisher(std::shared_ptr<FastDdsTransport::Impl> impl, const EndpointOptions& o)
-      : Publisher<Msg>(o.topic, o.profile, impl->state, o.counted), impl_(std::move(impl)) {
+      : Publisher<Msg>(o.topic, o.profile, impl->state, o.counted),
+        impl_(std::move(impl)),
+        stop_(o.retry.stop) {
     fdds::TypeSupport type(new typename PubSubTypeOf<Msg>::type());
     fdds::Topic* topic = impl_->GetTopic(o.topic, type);
     fdds::DataWriterQos qos;
@@ -261,6 +318,10 @@ class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListe
       qos.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
       qos.publish_mode().flow_controller_name = kFlowControllerName;
     }
+    // Keep-all reliable = a lossless stream: new readers are brought in sync before the next
+    // write (SyncNewReaders).
+    sync_new_readers_ = qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS &&
+                        qos.history().kind == fdds::KEEP_ALL_HISTORY_QOS;
     writer_ = impl_->publisher->create_datawriter(topic, qos, this, fdds::StatusMask::all());
     if (writer_ == nullptr)
       throw std::runtime_error("DDS: cannot create a writer on '" + o.topic + "' with profile '" +
@@ -278,6 +339,7 @@ class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListe
  protected:
   bool DoPublish(const Msg& m) noexcept override {
     try {
+      if (sync_new_readers_) SyncNewReaders();
       D d;
       ToDds(m, &d);
       return writer_->write(&d);
@@ -287,8 +349,32 @@ class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListe
   }
 
  private:
+  // A reader that matched while the stream runs must see a heartbeat before any sample it can
+  // take. Cyclone DDS (so ROS 2 on rmw_cyclonedds) accepts a non-Cyclone writer's samples
+  // before its first heartbeat and, on that heartbeat, treats every sequence number up to the
+  // announced last one as history: a sample lost on the wire in between (a full socket buffer
+  // of a process that is still busy with discovery) is never asked for again, a silent hole.
+  // So the first write after a match waits until every matched reader has acknowledged all
+  // that was written (the new one can only do that after a heartbeat): nothing new is on the
+  // wire before the new reader's join point, and everything after it is repaired as usual.
+  // Costs one heartbeat round trip per match (10 ms heartbeats in tonus_replay_lossless);
+  // bounded like a blocked write (kLosslessWriteDeadlineS) and by the retry policy's stop.
+  // Worker thread (DoPublish), never a DDS callback.
+  void SyncNewReaders() {
+    const int32_t total = matches_total_.load(std::memory_order_acquire);
+    if (total == matches_synced_) return;
+    matches_synced_ = total;
+    const auto start = std::chrono::steady_clock::now();
+    const auto budget = std::chrono::duration<double>(kLosslessWriteDeadlineS);
+    const eprosima::fastrtps::Duration_t slice(0, 100'000'000u);  // 100 ms: checks stop()
+    while (writer_->wait_for_acknowledgments(slice) != ReturnCode_t::RETCODE_OK) {
+      if (std::chrono::steady_clock::now() - start > budget || (stop_ && stop_())) return;
+    }
+  }
+
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
     matched_.store(s.current_count);
+    if (s.current_count_change > 0) matches_total_.store(s.total_count, std::memory_order_release);
     impl_->Post(s.current_count_change > 0 ? StatusKind::kMatched : StatusKind::kUnmatched,
                 this->topic(), s.total_count, s.current_count);
   }
@@ -308,6 +394,10 @@ class FastPublisher final : public Publisher<Msg>, private fdds::DataWriterListe
   std::shared_ptr<FastDdsTransport::Impl> impl_;  // keeps the participant alive
   fdds::DataWriter* writer_ = nullptr;
   std::atomic<int32_t> matched_{0};
+  bool sync_new_readers_ = false;          // keep-all reliable profile (SyncNewReaders)
+  std::atomic<int32_t> matches_total_{0};  // readers ever matched (DDS total_count)
+  int32_t matches_synced_ = 0;             // worker thread: matches already synced
+  std::function<bool()> stop_;             // EndpointOptions::retry.stop (SIGTERM)
 };
 
 template <class Msg>
@@ -503,6 +593,17 @@ class FastRawSubscriber final : public RawSubscriber, private fdds::DataReaderLi
     matched_.store(s.current_count);
     if (s.current_count > 0 && awaiting_.exchange(false))
       impl_->state->readers_awaiting_writer.fetch_sub(1);
+    impl_->Post(s.current_count_change > 0 ? StatusKind::kMatched : StatusKind::kUnmatched, topic(),
+                s.total_count, s.current_count);
+  }
+  // The typed subscribers' events, for the process that drains them (tonus-viz).
+  void on_sample_lost(fdds::DataReader*, const fdds::SampleLostStatus& s) override {
+    impl_->Post(StatusKind::kSampleLost, topic(), s.total_count, 0);
+  }
+  void on_requested_incompatible_qos(fdds::DataReader*,
+                                     const fdds::RequestedIncompatibleQosStatus& s) override {
+    impl_->Post(StatusKind::kIncompatibleQos, topic(), s.total_count,
+                static_cast<int32_t>(s.last_policy_id));
   }
 
   std::shared_ptr<FastDdsTransport::Impl> impl_;
@@ -578,6 +679,8 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
       descriptor = copy;
     }
   }
+  if (const testing::JoinLoss loss = testing::GetJoinLoss(); loss.within > 0)
+    UseJoinLoss(loss, &pqos);
   if (config.flow_max_bytes_per_period > 0) {
     auto fc = std::make_shared<frtps::FlowControllerDescriptor>();
     fc->name = kFlowControllerName;

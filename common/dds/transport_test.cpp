@@ -15,6 +15,7 @@
 #include "dds/config.hpp"
 #include "dds/domain_lease.hpp"
 #include "dds/fastdds_transport.hpp"
+#include "dds/fault_injection.hpp"
 #include "dds/in_memory_transport.hpp"
 #include "dds/test_messages.hpp"
 
@@ -649,6 +650,45 @@ TEST(FastDdsTransport, EndpointsMayOutliveTransport) {
   sub.reset();  // reader first, then the writer: the participant goes with the last one
   pub.reset();
   EXPECT_EQ(state->counters().published, 1u);
+}
+
+// The fault injection of the late-joiner tests (fault_injection.hpp): bad values are named, a
+// participant without UDP refuses the loss it cannot apply, and one with UDP creates and
+// delivers (intra-process here: the loss itself is exercised by dds_lossless_late_joiners_lossy).
+TEST(FaultInjection, JoinLossNamesBadValuesAndNeedsUdp) {
+  try {
+    testing::SetJoinLoss(1, 10);
+    FAIL() << "every = 1 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("every = 1"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(testing::SetJoinLoss(10, -1), std::invalid_argument);
+  EXPECT_EQ(testing::GetJoinLoss().within, 0);  // refused values change nothing
+
+  testing::SetJoinLoss(2, 40);
+  {
+    DdsConfig c;
+    c.domain_id = TestDomain(0);
+    c.profiles_xml = kProfiles;
+    c.participant_profile = kParticipantShm;
+    try {
+      FastDdsTransport t(c);
+      ADD_FAILURE() << "a join loss over shared memory only was accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("needs a UDPv4 transport"), std::string::npos)
+          << e.what();
+    }
+  }
+  {
+    DdsConfig c;
+    c.domain_id = TestDomain(0);
+    c.profiles_xml = kProfiles;
+    c.participant_profile = kParticipantUdpLocalhost;
+    FastDdsTransport t(c);
+    std::mt19937_64 rng(77);
+    ExpectLiveRoundTrip<msg::ArmStiffness>(t, rng, kProfileReplayLossless);
+  }
+  testing::SetJoinLoss(2, 0);
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ bool MyoNodeConfig::IsValid(std::string* why) const {
 MyoNode::MyoNode(const MyoNodeConfig& config, dds::Transport& transport,
                  const dds::EndpointOptions& emg_options, const dds::EndpointOptions& imu_options,
                  const dds::EndpointOptions& status_options)
-    : config_(config) {
+    : config_(config), transport_(transport) {
   emg_pub_ = transport.CreatePublisher<msg::EmgSample>(emg_options);
   imu_pub_ = transport.CreatePublisher<msg::ImuSample>(imu_options);
   status_pub_ = transport.CreatePublisher<msg::MyoStatus>(status_options);
@@ -345,6 +345,7 @@ int MyoNode::Run(service::ShutdownFlag shutdown) {
       cv_.wait_for(lock, std::chrono::milliseconds(20), [this] { return !events_.empty(); });
     }
     DrainEvents();
+    service::LogStatusEvents(transport_, "myo");  // matches, incompatible QoS, overflows
     FlushHeld(-2);
     if (Clock::now() >= next_status) {
       ReportStatus(false);

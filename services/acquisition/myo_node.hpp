@@ -118,6 +118,7 @@ class MyoNode : public MyoSink {
   std::array<myo::StampedBatch, myo::StampReconstructor::kMaxHold + 1> out_{};
 
   MyoNodeConfig config_;
+  dds::Transport& transport_;  // its status events are logged by the worker (Run)
   std::unique_ptr<dds::Publisher<msg::EmgSample>> emg_pub_;
   std::unique_ptr<dds::Publisher<msg::ImuSample>> imu_pub_;
   std::unique_ptr<dds::Publisher<msg::MyoStatus>> status_pub_;

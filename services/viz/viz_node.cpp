@@ -51,6 +51,7 @@ bool Decode(const dds::RawSample& s, Msg* out) {
 VizNode::VizNode(const VizNodeConfig& config, dds::FastDdsTransport& transport,
                  const std::string& profile_override)
     : config_(config),
+      transport_(transport),
       table_(MakeChannelTable()),
       queue_(std::make_shared<dds::RawQueue>(config.dds_queue, dds::Overflow::kDropOldest,
                                              &transport.activity())),
@@ -160,6 +161,7 @@ int VizNode::Run(service::ShutdownFlag shutdown, service::NodeCounts* counts,
     // inputs: samples taken; outputs: frames handed to sockets; failures: frames dropped for
     // slow clients (the process status carries them, docs/viz.md).
     if (counts != nullptr) counts->Set(inputs_, st.frames_sent, undecodable_, st.frames_dropped);
+    service::LogStatusEvents(transport_, "viz");  // matches, lost samples, incompatible QoS
     if (now >= next_report) {
       Report(false);
       next_report = now + period(config_.report_period_s);

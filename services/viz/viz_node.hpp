@@ -42,6 +42,7 @@ class VizNode {
   void Report(bool final);
 
   VizNodeConfig config_;
+  dds::FastDdsTransport& transport_;  // its readers' status events are logged by Run
   ChannelTable table_;
   std::shared_ptr<dds::RawQueue> queue_;
   std::vector<std::unique_ptr<dds::RawSubscriber>> readers_;
