@@ -2,7 +2,7 @@
 tonus_library(NAME tonus_dds
   SOURCES config.cpp transport.cpp cdr.cpp convert.cpp in_memory_transport.cpp
           fastdds_transport.cpp fastdds_log.cpp ping.cpp domain_lease.cpp
-          network_interfaces.cpp
+          network_interfaces.cpp participant_id.cpp
   DEPS tonus_messages tonus_idl_fastdds fastrtps fastcdr Threads::Threads)
 
 # tonus-dds-ping (build/bin): one-hop round-trip latency, spawns its own pong peer.
@@ -25,6 +25,7 @@ tonus_dds_gtest(dds_transport_test transport_test.cpp)
 tonus_dds_gtest(dds_cell_test cell_transport_test.cpp)
 tonus_dds_gtest(dds_raw_subscriber_test raw_subscriber_test.cpp)
 tonus_dds_gtest(dds_network_interfaces_test network_interfaces_test.cpp)
+tonus_dds_gtest(dds_participant_id_test participant_id_test.cpp)
 # Destroying a transport before its endpoints: no invalid access (valgrind memcheck).
 find_program(VALGRIND_EXECUTABLE valgrind)
 if(VALGRIND_EXECUTABLE)
@@ -47,7 +48,7 @@ unset(CMAKE_REQUIRED_LINK_OPTIONS)
 if(TONUS_HAS_ASAN)
   add_executable(dds_transport_destroy_order_asan transport_test.cpp config.cpp transport.cpp
                  cdr.cpp convert.cpp in_memory_transport.cpp fastdds_transport.cpp fastdds_log.cpp
-                 network_interfaces.cpp
+                 network_interfaces.cpp participant_id.cpp
                  domain_lease.cpp)
   target_compile_options(dds_transport_destroy_order_asan PRIVATE ${TONUS_WARNINGS}
                          -fsanitize=address -fno-omit-frame-pointer -O1 -g)

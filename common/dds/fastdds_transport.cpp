@@ -44,6 +44,7 @@
 #include "dds/convert.hpp"
 #include "dds/fastdds_log.hpp"
 #include "dds/network_interfaces.hpp"
+#include "dds/participant_id.hpp"
 
 namespace tonus::dds {
 
@@ -154,6 +155,43 @@ double WaitForNetworkOfRemoteServer(const DdsConfig& config,
   return wait.waited_s;
 }
 
+// s a participant waits for another process of the host to finish choosing its id and creating its
+// participant (~15-100 ms each here): past it, it goes on without the lock (noted in the log).
+constexpr double kParticipantIdLockWaitS = 10.0;
+
+bool UsesShm(const fdds::DomainParticipantQos& pqos) {
+  if (pqos.transport().use_builtin_transports) return true;  // Fast DDS 2.9: UDPv4 and SHM
+  for (const auto& descriptor : pqos.transport().user_transports)
+    if (std::dynamic_pointer_cast<frtps::SharedMemTransportDescriptor>(descriptor)) return true;
+  return false;
+}
+
+// Under shared memory, sets the participant id Tonus chooses (dds/participant_id.hpp), holding
+// `lock` (to be kept until the participant exists and holds its ports). Returns what it did, for
+// the log. A profile's explicit id is kept as it is.
+std::string ApplyParticipantId(int domain, fdds::DomainParticipantQos* pqos,
+                               std::unique_ptr<ParticipantIdLock>* lock,
+                               std::unique_ptr<SharedPortHold>* discovery_port) {
+  int32_t& id = pqos->wire_protocol().participant_id;
+  if (id >= 0) return "participant id " + std::to_string(id) + " (from the participant profile)";
+  if (!UsesShm(*pqos)) return "participant id chosen by Fast DDS (no shared-memory transport)";
+  *lock = std::make_unique<ParticipantIdLock>(domain, kParticipantIdLockWaitS);
+  *discovery_port = std::make_unique<SharedPortHold>(DiscoveryMulticastPort(domain));
+  const ParticipantIdChoice choice =
+      ChooseParticipantId(domain, [](int port) { return ProbeShmPort(port); });
+  std::string note;
+  if (choice.id >= 0) {
+    id = choice.id;
+    note = "participant id " + std::to_string(id) + " (shared memory; ids skipped: " +
+           (choice.skipped.empty() ? std::string("none") : choice.skipped) + ")";
+  } else {
+    note = "participant id chosen by Fast DDS: no id 0.." + std::to_string(kMaxParticipantId) +
+           " has free shared-memory ports (" + choice.skipped + ")";
+  }
+  if (!(*lock)->held()) note += "; chosen without the per-host id lock: " + (*lock)->why();
+  return note;
+}
+
 }  // namespace
 
 // The participant and what its endpoints need. Shared (shared_ptr) by the transport and every
@@ -162,6 +200,8 @@ double WaitForNetworkOfRemoteServer(const DdsConfig& config,
 struct FastDdsTransport::Impl {
   DdsConfig config;
   double network_waited_s = 0.0;
+  int participant_id = -1;
+  std::string participant_id_note;
   std::shared_ptr<TransportState> state;
   fdds::DomainParticipant* participant = nullptr;
   fdds::Publisher* publisher = nullptr;
@@ -589,7 +629,14 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
   if (!config.discovery_server.empty())  // IsValid: never with transport shm
     impl_->network_waited_s =
         WaitForNetworkOfRemoteServer(config, ApplyDiscoveryServer(config, &pqos));
+  std::unique_ptr<ParticipantIdLock> id_lock;
+  std::unique_ptr<SharedPortHold> discovery_port;
+  impl_->participant_id_note =
+      ApplyParticipantId(config.domain_id, &pqos, &id_lock, &discovery_port);
+  impl_->participant_id = pqos.wire_protocol().participant_id;
   impl_->participant = factory->create_participant(config.domain_id, pqos);
+  discovery_port.reset();  // the participant reads the discovery port now, with its own lock
+  id_lock.reset();         // and holds its unicast ports: the next process sees them live
   if (impl_->participant == nullptr)
     throw std::runtime_error(
         "DDS: cannot create a participant on domain " + std::to_string(config.domain_id) +
@@ -616,6 +663,10 @@ FastDdsTransport::~FastDdsTransport() = default;
 
 const DdsConfig& FastDdsTransport::config() const { return impl_->config; }
 double FastDdsTransport::network_waited_s() const { return impl_->network_waited_s; }
+int FastDdsTransport::participant_id() const { return impl_->participant_id; }
+const std::string& FastDdsTransport::participant_id_note() const {
+  return impl_->participant_id_note;
+}
 
 #define TONUS_DDS_DEFINE_FAST_FACTORY(T)                                    \
   std::unique_ptr<Publisher<msg::T>> FastDdsTransport::DoCreatePublisher(   \

@@ -26,6 +26,11 @@ class FastDdsTransport final : public Transport {
   const DdsConfig& config() const;
   // s spent waiting for the network before the participant was created (0: not needed or ready).
   double network_waited_s() const;
+  // The participant id: the one Tonus chose under shared memory (dds/participant_id.hpp,
+  // docs/dds.md "Participant ids under shared memory"), the profile's, or -1 (Fast DDS's own).
+  int participant_id() const;
+  // How it was chosen and which ids were skipped why, for the log.
+  const std::string& participant_id_note() const;
 
   // A raw reader (dds/raw_subscriber.hpp) of options.topic, in this transport's cell (a Tonus
   // topic becomes "rt/<cell>/tonus/...", as Transport::Complete does), whose samples go to `queue`

@@ -91,6 +91,7 @@ std::unique_ptr<dds::Transport> ServiceContext::MakeTransport() const {
     spdlog::info("dds: secured as role '{}' ({}/{}/)", config.security_role, config.security_dir,
                  config.security_role);
   auto transport = std::make_unique<dds::FastDdsTransport>(config);
+  spdlog::info("dds: {}", transport->participant_id_note());
   // What Fast DDS announces to other hosts is read from these, once, at creation.
   if (config.transport != dds::TransportKind::kShm &&
       (!config.discovery_server.empty() || config.transport != dds::TransportKind::kProfile))
