@@ -151,3 +151,20 @@ endif()
 add_test(NAME dds_ping_smoke
   COMMAND ${_wd} 1 $<TARGET_FILE:tonus-dds-ping> --domain @DOMAIN@ --samples 50 --warmup 5 --period-ms 2)
 set_tests_properties(dds_ping_smoke PROPERTIES LABELS integration TIMEOUT 60)
+
+# Restarts on one host over shared memory (issue 15; docs/dds.md, "Participant ids under shared
+# memory"): a SIGKILLed and at once restarted reader hears its writers again (8 restarts; with
+# Fast DDS's own ids 4 runs in 5 failed within 5 restarts), and 6 participants started at once
+# get distinct ids, none of a killed participant's.
+add_executable(dds_restart_peer dds_restart_peer.cpp)
+target_compile_options(dds_restart_peer PRIVATE ${TONUS_WARNINGS})
+target_link_libraries(dds_restart_peer PRIVATE tonus_dds CLI11::CLI11)
+set_target_properties(dds_restart_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_test(NAME dds_restarted_reader_shm
+  COMMAND ${_wd} 1 sh ${CMAKE_CURRENT_SOURCE_DIR}/run_restarted_reader.sh
+    $<TARGET_FILE:dds_restart_peer> ${_profiles} @DOMAIN@ 8 100 0)
+add_test(NAME dds_simultaneous_start_shm
+  COMMAND ${_wd} 1 sh ${CMAKE_CURRENT_SOURCE_DIR}/run_simultaneous_start.sh
+    $<TARGET_FILE:dds_restart_peer> ${_profiles} @DOMAIN@ 6)
+set_tests_properties(dds_restarted_reader_shm dds_simultaneous_start_shm
+  PROPERTIES LABELS integration TIMEOUT 120)
