@@ -176,9 +176,10 @@ std::string ApplyParticipantId(int domain, fdds::DomainParticipantQos* pqos,
   if (id >= 0) return "participant id " + std::to_string(id) + " (from the participant profile)";
   if (!UsesShm(*pqos)) return "participant id chosen by Fast DDS (no shared-memory transport)";
   *lock = std::make_unique<ParticipantIdLock>(domain, kParticipantIdLockWaitS);
-  *discovery_port = std::make_unique<SharedPortHold>(DiscoveryMulticastPort(domain));
-  const ParticipantIdChoice choice =
-      ChooseParticipantId(domain, [](int port) { return ProbeShmPort(port); });
+  const ShmPortProbe probe = [](int port) { return ProbeShmPort(port); };
+  if (AnyLiveParticipant(domain, probe))  // else nobody to be partitioned from
+    *discovery_port = std::make_unique<SharedPortHold>(DiscoveryMulticastPort(domain));
+  const ParticipantIdChoice choice = ChooseParticipantId(domain, probe);
   std::string note;
   if (choice.id >= 0) {
     id = choice.id;

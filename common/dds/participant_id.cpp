@@ -47,6 +47,13 @@ ParticipantIdChoice ChooseParticipantId(int domain, const ShmPortProbe& probe, i
   return choice;
 }
 
+bool AnyLiveParticipant(int domain, const ShmPortProbe& probe, int max_id) {
+  for (int id = 0; id <= max_id; ++id)
+    for (const int port : {MetatrafficUnicastPort(domain, id), UserUnicastPort(domain, id)})
+      if (probe(port) == ShmPortState::kLive) return true;
+  return false;
+}
+
 ShmPortState ProbeShmPort(int port, const std::string& dir) {
   const std::string segment = dir + "/fastrtps_port" + std::to_string(port);
   const std::string lock = segment + "_el";

@@ -46,6 +46,9 @@ struct ParticipantIdChoice {
 ParticipantIdChoice ChooseParticipantId(int domain, const ShmPortProbe& probe,
                                         int max_id = kMaxParticipantId);
 
+// True when some id 0..max_id has a kLive unicast port: a participant of `domain` runs here.
+bool AnyLiveParticipant(int domain, const ShmPortProbe& probe, int max_id = kMaxParticipantId);
+
 // The state of port `port` from its files in `dir` (Fast DDS on Linux: /dev/shm):
 // fastrtps_port<P> (the segment) and fastrtps_port<P>_el (flock(2)ed by the process reading
 // it). Creates and removes nothing. An unreadable lock file counts as kLive (never taken).
@@ -77,8 +80,9 @@ class ParticipantIdLock {
 // telling the processes that still read and write it (they can be left on an unlinked segment
 // after a reader was killed): the new participant would be partitioned from them for good. With
 // this lock held, Fast DDS opens the existing segment instead and checks its health; an unhealthy
-// one it marks not ok before replacing it, so the others move to the new one. No file: held() is
-// false and nothing is needed (Fast DDS creates the port).
+// one it marks not ok before replacing it, so the others move to the new one. Only worth it while
+// a participant of the domain lives (AnyLiveParticipant): with none, a reset gives a clean port.
+// No file: held() is false and nothing is needed (Fast DDS creates the port).
 class SharedPortHold {
  public:
   SharedPortHold(int port, const std::string& dir = "/dev/shm");

@@ -68,6 +68,13 @@ TEST(ChooseParticipantId, ReturnsMinusOneWhenEveryIdIsTaken) {
   EXPECT_EQ(c.skipped, "0 (port 7410 live), 1 (port 7412 live), 2 (port 7414 live)");
 }
 
+TEST(AnyLiveParticipant, OnlyALivePortCounts) {
+  EXPECT_FALSE(AnyLiveParticipant(2, FakeProbe({})));
+  EXPECT_FALSE(AnyLiveParticipant(2, FakeProbe({{MetatrafficUnicastPort(2, 0), State::kLeft}})));
+  EXPECT_TRUE(AnyLiveParticipant(2, FakeProbe({{MetatrafficUnicastPort(2, 0), State::kLeft},
+                                               {UserUnicastPort(2, 40), State::kLive}})));
+}
+
 class ShmDir : public ::testing::Test {
  protected:
   void SetUp() override {
