@@ -3,8 +3,10 @@
 #include "dds/transport.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -16,6 +18,7 @@
 #include "dds/domain_lease.hpp"
 #include "dds/fastdds_transport.hpp"
 #include "dds/in_memory_transport.hpp"
+#include "dds/participant_id.hpp"
 #include "dds/test_messages.hpp"
 
 namespace tonus::dds {
@@ -542,6 +545,50 @@ TEST(FastDdsTransport, EveryParticipantProfileCreates) {
     c.participant_profile = p;
     EXPECT_NO_THROW(FastDdsTransport t(c)) << p;
   }
+}
+
+// Under shared memory the transport chooses the participant id (dds/participant_id.hpp): two
+// participants of one process get distinct ids whose ports they hold; a UDP-only participant
+// keeps Fast DDS's choice (-1); an explicit id in the profile is kept.
+TEST(FastDdsTransport, ChoosesParticipantIdsUnderSharedMemoryOnly) {
+  DdsConfig c;
+  c.domain_id = TestDomain(0);
+  c.profiles_xml = kProfiles;
+  c.participant_profile = kParticipantShm;
+  FastDdsTransport a(c), b(c);
+  ASSERT_GE(a.participant_id(), 0) << a.participant_id_note();
+  ASSERT_GE(b.participant_id(), 0) << b.participant_id_note();
+  EXPECT_NE(a.participant_id(), b.participant_id());
+  for (const FastDdsTransport* t : {&a, &b})
+    EXPECT_EQ(ProbeShmPort(UserUnicastPort(c.domain_id, t->participant_id())), ShmPortState::kLive)
+        << t->participant_id_note();
+  EXPECT_NE(b.participant_id_note().find("ids skipped: " + std::to_string(a.participant_id())),
+            std::string::npos)
+      << b.participant_id_note();
+
+  c.participant_profile = kParticipantUdpLocalhost;
+  FastDdsTransport udp(c);
+  EXPECT_EQ(udp.participant_id(), -1) << udp.participant_id_note();
+
+  char path[] = "/tmp/tonus_explicit_id_XXXXXX.xml";
+  const int fd = ::mkstemps(path, 4);
+  ASSERT_GE(fd, 0);
+  ::close(fd);
+  std::ofstream(path) << "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
+                         "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\">"
+                         "<profiles><participant profile_name=\"tonus_test_explicit_id\"><rtps>"
+                         "<participantID>17</participantID></rtps></participant></profiles>"
+                         "</dds>\n";
+  c.profiles_xml = path;
+  c.participant_profile = "tonus_test_explicit_id";
+  c.transport = TransportKind::kShm;
+  {
+    FastDdsTransport explicit_id(c);
+    EXPECT_EQ(explicit_id.participant_id(), 17) << explicit_id.participant_id_note();
+    EXPECT_NE(explicit_id.participant_id_note().find("from the participant profile"),
+              std::string::npos);
+  }
+  std::remove(path);
 }
 
 TEST(FastDdsTransport, LosslessParticipantOfEveryProfileCreatesAndDelivers) {
