@@ -2,7 +2,7 @@
 tonus_library(NAME tonus_dds
   SOURCES config.cpp transport.cpp cdr.cpp convert.cpp in_memory_transport.cpp
           fastdds_transport.cpp fastdds_log.cpp ping.cpp domain_lease.cpp
-          network_interfaces.cpp
+          network_interfaces.cpp participant_id.cpp
   DEPS tonus_messages tonus_idl_fastdds fastrtps fastcdr Threads::Threads)
 
 # tonus-dds-ping (build/bin): one-hop round-trip latency, spawns its own pong peer.
@@ -25,6 +25,7 @@ tonus_dds_gtest(dds_transport_test transport_test.cpp)
 tonus_dds_gtest(dds_cell_test cell_transport_test.cpp)
 tonus_dds_gtest(dds_raw_subscriber_test raw_subscriber_test.cpp)
 tonus_dds_gtest(dds_network_interfaces_test network_interfaces_test.cpp)
+tonus_dds_gtest(dds_participant_id_test participant_id_test.cpp)
 # Destroying a transport before its endpoints: no invalid access (valgrind memcheck).
 find_program(VALGRIND_EXECUTABLE valgrind)
 if(VALGRIND_EXECUTABLE)
@@ -47,7 +48,7 @@ unset(CMAKE_REQUIRED_LINK_OPTIONS)
 if(TONUS_HAS_ASAN)
   add_executable(dds_transport_destroy_order_asan transport_test.cpp config.cpp transport.cpp
                  cdr.cpp convert.cpp in_memory_transport.cpp fastdds_transport.cpp fastdds_log.cpp
-                 network_interfaces.cpp
+                 network_interfaces.cpp participant_id.cpp
                  domain_lease.cpp)
   target_compile_options(dds_transport_destroy_order_asan PRIVATE ${TONUS_WARNINGS}
                          -fsanitize=address -fno-omit-frame-pointer -O1 -g)
@@ -158,3 +159,20 @@ endif()
 add_test(NAME dds_ping_smoke
   COMMAND ${_wd} 1 $<TARGET_FILE:tonus-dds-ping> --domain @DOMAIN@ --samples 50 --warmup 5 --period-ms 2)
 set_tests_properties(dds_ping_smoke PROPERTIES LABELS integration TIMEOUT 60)
+
+# Restarts on one host over shared memory (issue 15; docs/dds.md, "Participant ids under shared
+# memory"): a SIGKILLed and at once restarted reader hears its writers again (8 restarts; with
+# Fast DDS's own ids 4 runs in 5 failed within 5 restarts), and 6 participants started at once
+# get distinct ids, none of a killed participant's.
+add_executable(dds_restart_peer dds_restart_peer.cpp)
+target_compile_options(dds_restart_peer PRIVATE ${TONUS_WARNINGS})
+target_link_libraries(dds_restart_peer PRIVATE tonus_dds CLI11::CLI11)
+set_target_properties(dds_restart_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+add_test(NAME dds_restarted_reader_shm
+  COMMAND ${_wd} 1 sh ${CMAKE_CURRENT_SOURCE_DIR}/run_restarted_reader.sh
+    $<TARGET_FILE:dds_restart_peer> ${_profiles} @DOMAIN@ 8 100 0)
+add_test(NAME dds_simultaneous_start_shm
+  COMMAND ${_wd} 1 sh ${CMAKE_CURRENT_SOURCE_DIR}/run_simultaneous_start.sh
+    $<TARGET_FILE:dds_restart_peer> ${_profiles} @DOMAIN@ 6)
+set_tests_properties(dds_restarted_reader_shm dds_simultaneous_start_shm
+  PROPERTIES LABELS integration TIMEOUT 120)
