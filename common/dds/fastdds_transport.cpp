@@ -168,6 +168,23 @@ bool UsesShm(const fdds::DomainParticipantQos& pqos) {
   return false;
 }
 
+// Participant ids of this process' live participants, whatever their domain: Fast DDS 2.9
+// refuses a second participant with an id already used in the process on any domain ("same ID
+// already exists"), and the shared-memory files only show the ids of one domain. Counted (a
+// multiset) because Fast DDS's auto ids of UDP-only participants are tracked too.
+std::mutex ids_in_process_mutex;
+std::multiset<int> ids_in_process;
+std::mutex participant_creation_mutex;
+
+// The participant id Fast DDS gave `participant`: GUID prefix bytes 8..11, little-endian (what
+// RTPSDomain writes for the id).
+int ParticipantIdOf(const fdds::DomainParticipant& participant) {
+  const auto& prefix = participant.guid().guidPrefix.value;
+  return static_cast<int>(
+      static_cast<uint32_t>(prefix[8]) | (static_cast<uint32_t>(prefix[9]) << 8) |
+      (static_cast<uint32_t>(prefix[10]) << 16) | (static_cast<uint32_t>(prefix[11]) << 24));
+}
+
 // Under shared memory, sets the participant id Tonus chooses (dds/participant_id.hpp), holding
 // `lock` (to be kept until the participant exists and holds its ports). Returns what it did, for
 // the log. A profile's explicit id is kept as it is.
@@ -178,7 +195,17 @@ std::string ApplyParticipantId(int domain, fdds::DomainParticipantQos* pqos,
   if (id >= 0) return "participant id " + std::to_string(id) + " (from the participant profile)";
   if (!UsesShm(*pqos)) return "participant id chosen by Fast DDS (no shared-memory transport)";
   *lock = std::make_unique<ParticipantIdLock>(domain, kParticipantIdLockWaitS);
-  const ShmPortProbe probe = [](int port) { return ProbeShmPort(port); };
+  std::set<int> ports_in_process;  // of ids other participants of this process hold
+  {
+    std::lock_guard<std::mutex> guard(ids_in_process_mutex);
+    for (const int used : ids_in_process) {
+      ports_in_process.insert(MetatrafficUnicastPort(domain, used));
+      ports_in_process.insert(UserUnicastPort(domain, used));
+    }
+  }
+  const ShmPortProbe probe = [ports_in_process](int port) {
+    return ports_in_process.count(port) > 0 ? ShmPortState::kLive : ProbeShmPort(port);
+  };
   if (AnyLiveParticipant(domain, probe))  // else nobody to be partitioned from
     *discovery_port = std::make_unique<SharedPortHold>(DiscoveryMulticastPort(domain));
   const ParticipantIdChoice choice = ChooseParticipantId(domain, probe);
@@ -203,7 +230,8 @@ std::string ApplyParticipantId(int domain, fdds::DomainParticipantQos* pqos,
 struct FastDdsTransport::Impl {
   DdsConfig config;
   double network_waited_s = 0.0;
-  int participant_id = -1;
+  int participant_id = -1;  // as set in the QoS (-1: Fast DDS chose)
+  int id_in_process = -1;   // the id Fast DDS gave it (in ids_in_process)
   std::string participant_id_note;
   std::shared_ptr<TransportState> state;
   fdds::DomainParticipant* participant = nullptr;
@@ -216,6 +244,9 @@ struct FastDdsTransport::Impl {
     if (participant != nullptr) {
       participant->delete_contained_entities();
       fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
+      std::lock_guard<std::mutex> guard(ids_in_process_mutex);
+      const auto it = ids_in_process.find(id_in_process);
+      if (it != ids_in_process.end()) ids_in_process.erase(it);
     }
   }
 
@@ -733,14 +764,24 @@ FastDdsTransport::FastDdsTransport(const DdsConfig& config) : impl_(std::make_sh
   if (!config.discovery_server.empty())  // IsValid: never with transport shm
     impl_->network_waited_s =
         WaitForNetworkOfRemoteServer(config, ApplyDiscoveryServer(config, &pqos));
-  std::unique_ptr<ParticipantIdLock> id_lock;
-  std::unique_ptr<SharedPortHold> discovery_port;
-  impl_->participant_id_note =
-      ApplyParticipantId(config.domain_id, &pqos, &id_lock, &discovery_port);
-  impl_->participant_id = pqos.wire_protocol().participant_id;
-  impl_->participant = factory->create_participant(config.domain_id, pqos);
-  discovery_port.reset();  // the participant reads the discovery port now, with its own lock
-  id_lock.reset();         // and holds its unicast ports: the next process sees them live
+  {
+    // One participant of this process at a time from the id choice until its id is recorded
+    // (ids_in_process): two threads on different domains would otherwise choose the same id.
+    std::lock_guard<std::mutex> creating(participant_creation_mutex);
+    std::unique_ptr<ParticipantIdLock> id_lock;
+    std::unique_ptr<SharedPortHold> discovery_port;
+    impl_->participant_id_note =
+        ApplyParticipantId(config.domain_id, &pqos, &id_lock, &discovery_port);
+    impl_->participant_id = pqos.wire_protocol().participant_id;
+    impl_->participant = factory->create_participant(config.domain_id, pqos);
+    discovery_port.reset();  // the participant reads the discovery port now, with its own lock
+    id_lock.reset();         // and holds its unicast ports: the next process sees them live
+    if (impl_->participant != nullptr) {
+      impl_->id_in_process = ParticipantIdOf(*impl_->participant);
+      std::lock_guard<std::mutex> guard(ids_in_process_mutex);
+      ids_in_process.insert(impl_->id_in_process);
+    }
+  }
   if (impl_->participant == nullptr)
     throw std::runtime_error(
         "DDS: cannot create a participant on domain " + std::to_string(config.domain_id) +

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <thread>
 #include <vector>
@@ -26,6 +27,15 @@ namespace tonus::dds {
 namespace {
 
 const std::string kProfiles = std::string(TONUS_SOURCE_DIR) + "/deploy/qos/tonus_profiles.xml";
+
+// A live transport's configuration on a domain leased for this test, with the shipped profiles.
+DdsConfig LiveTestConfig(const std::string& participant_profile) {
+  DdsConfig c;
+  c.domain_id = TestDomain(0);
+  c.profiles_xml = kProfiles;
+  c.participant_profile = participant_profile;
+  return c;
+}
 
 TEST(BoundedQueue, DropOldestKeepsNewestAndCounts) {
   BoundedQueue<int> q(3);
@@ -525,10 +535,7 @@ void ExpectLiveRoundTrip(FastDdsTransport& t, std::mt19937_64& rng, const std::s
 }
 
 TEST(FastDdsTransport, EveryProfileAndTypeInOneProcess) {
-  DdsConfig c;
-  c.domain_id = TestDomain(0);
-  c.profiles_xml = kProfiles;
-  c.participant_profile = kParticipantShm;
+  DdsConfig c = LiveTestConfig(kParticipantShm);
   FastDdsTransport t(c);
   std::mt19937_64 rng(12345);
 #define TONUS_LIVE(T) ExpectLiveRoundTrip<msg::T>(t, rng, DefaultProfile<msg::T>());
@@ -540,10 +547,7 @@ TEST(FastDdsTransport, EveryProfileAndTypeInOneProcess) {
 TEST(FastDdsTransport, EveryParticipantProfileCreates) {
   for (const char* p :
        {kParticipantShm, kParticipantUdp, kParticipantUdpLocalhost, kParticipantBoth}) {
-    DdsConfig c;
-    c.domain_id = TestDomain(0);
-    c.profiles_xml = kProfiles;
-    c.participant_profile = p;
+    DdsConfig c = LiveTestConfig(p);
     EXPECT_NO_THROW(FastDdsTransport t(c)) << p;
   }
 }
@@ -552,10 +556,7 @@ TEST(FastDdsTransport, EveryParticipantProfileCreates) {
 // participants of one process get distinct ids whose ports they hold; a UDP-only participant
 // keeps Fast DDS's choice (-1); an explicit id in the profile is kept.
 TEST(FastDdsTransport, ChoosesParticipantIdsUnderSharedMemoryOnly) {
-  DdsConfig c;
-  c.domain_id = TestDomain(0);
-  c.profiles_xml = kProfiles;
-  c.participant_profile = kParticipantShm;
+  DdsConfig c = LiveTestConfig(kParticipantShm);
   FastDdsTransport a(c), b(c);
   ASSERT_GE(a.participant_id(), 0) << a.participant_id_note();
   ASSERT_GE(b.participant_id(), 0) << b.participant_id_note();
@@ -592,13 +593,34 @@ TEST(FastDdsTransport, ChoosesParticipantIdsUnderSharedMemoryOnly) {
   std::remove(path);
 }
 
+// Fast DDS refuses a second participant of one process with an id already used on any domain,
+// and each domain's shared-memory files show only that domain's ids: the choice must skip the
+// ids of the process' other participants (integration_cells_test failed at once without it).
+TEST(FastDdsTransport, ParticipantsOfOneProcessOnSeveralDomainsGetDistinctIds) {
+  DdsConfig shm_a = LiveTestConfig(kParticipantShm);
+  DdsConfig shm_b = LiveTestConfig(kParticipantShm);
+  shm_b.domain_id = TestDomain(1);
+  DdsConfig udp_b = LiveTestConfig(kParticipantUdpLocalhost);
+  udp_b.domain_id = TestDomain(2);
+  {
+    FastDdsTransport a(shm_a);
+    std::unique_ptr<FastDdsTransport> b;
+    ASSERT_NO_THROW(b = std::make_unique<FastDdsTransport>(shm_b)) << a.participant_id_note();
+    EXPECT_NE(a.participant_id(), b->participant_id()) << b->participant_id_note();
+  }
+  {
+    FastDdsTransport udp(udp_b);  // Fast DDS's own id (0 for a process' first participant)
+    std::unique_ptr<FastDdsTransport> a;
+    ASSERT_NO_THROW(a = std::make_unique<FastDdsTransport>(shm_a));
+    EXPECT_NE(a->participant_id_note().find("ids skipped"), std::string::npos)
+        << a->participant_id_note();
+  }
+}
+
 TEST(FastDdsTransport, LosslessParticipantOfEveryProfileCreatesAndDelivers) {
   std::mt19937_64 rng(2024);
   for (const char* p : {kParticipantShm, kParticipantBoth}) {
-    DdsConfig c;
-    c.domain_id = TestDomain(0);
-    c.profiles_xml = kProfiles;
-    c.participant_profile = p;
+    DdsConfig c = LiveTestConfig(p);
     MakeLossless(&c);  // replaces the profile's shared-memory descriptor by a copy
     FastDdsTransport t(c);
     ExpectLiveRoundTrip<msg::ArmStiffness>(t, rng, kProfileReplayLossless);
@@ -608,10 +630,7 @@ TEST(FastDdsTransport, LosslessParticipantOfEveryProfileCreatesAndDelivers) {
 // --ready-file's condition: a counted reader of a pipeline topic waits until it matched a
 // writer; sensor inputs and uncounted readers are not waited for; a destroyed reader no longer.
 TEST(FastDdsTransport, ReadersAwaitingAWriterAreCountedUntilTheyMatch) {
-  DdsConfig c;
-  c.domain_id = TestDomain(0);
-  c.profiles_xml = kProfiles;
-  c.participant_profile = kParticipantShm;
+  DdsConfig c = LiveTestConfig(kParticipantShm);
   FastDdsTransport t(c);
   std::atomic<int32_t>& awaiting = t.state()->readers_awaiting_writer;
   EndpointOptions o;
@@ -643,10 +662,7 @@ TEST(FastDdsTransport, ReadersAwaitingAWriterAreCountedUntilTheyMatch) {
 }
 
 TEST(FastDdsTransport, SetupErrorsNameTheCulprit) {
-  DdsConfig c;
-  c.domain_id = TestDomain(0);
-  c.profiles_xml = kProfiles;
-  c.participant_profile = "no_such_participant";
+  DdsConfig c = LiveTestConfig("no_such_participant");
   try {
     FastDdsTransport t(c);
     FAIL() << "expected a throw";
@@ -714,10 +730,7 @@ TEST(FaultInjection, JoinLossNamesBadValuesAndNeedsUdp) {
 
   testing::SetJoinLoss(2, 40);
   {
-    DdsConfig c;
-    c.domain_id = TestDomain(0);
-    c.profiles_xml = kProfiles;
-    c.participant_profile = kParticipantShm;
+    DdsConfig c = LiveTestConfig(kParticipantShm);
     try {
       FastDdsTransport t(c);
       ADD_FAILURE() << "a join loss over shared memory only was accepted";
@@ -727,10 +740,7 @@ TEST(FaultInjection, JoinLossNamesBadValuesAndNeedsUdp) {
     }
   }
   {
-    DdsConfig c;
-    c.domain_id = TestDomain(0);
-    c.profiles_xml = kProfiles;
-    c.participant_profile = kParticipantUdpLocalhost;
+    DdsConfig c = LiveTestConfig(kParticipantUdpLocalhost);
     FastDdsTransport t(c);
     std::mt19937_64 rng(77);
     ExpectLiveRoundTrip<msg::ArmStiffness>(t, rng, kProfileReplayLossless);
