@@ -146,12 +146,15 @@ if(CycloneDDS_FOUND AND IDLC_EXECUTABLE)
     ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclone_localhost.xml")
   # The same, with every 10th of the first 2000 packets to each reader lost (the writer's
   # --join-loss): a late reader that took samples before its first heartbeat would get a hole;
-  # the writer's sync of new readers (docs/dds.md, "Late joiners") must prevent it.
+  # the writer's sync of new readers (docs/dds.md, "Late joiners") must prevent it. The writer's
+  # final wait for acknowledgments is bounded at 60 s (it only prints the outcome): once, with
+  # two full test suites running at once, it waited its whole 120 s default for two late
+  # readers that had received every sample, and the test hit its 180 s timeout.
   add_test(NAME dds_lossless_late_joiners_lossy
     COMMAND ${_wd} 1 ${CMAKE_CURRENT_SOURCE_DIR}/run_late_joiners.sh ${_peer}
       $<TARGET_FILE:dds_cyclone_sub> ${_profiles} @DOMAIN@ 40000)
   set_tests_properties(dds_lossless_late_joiners_lossy PROPERTIES LABELS integration TIMEOUT 180
-    ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclone_localhost.xml;LATE_JOINERS_PUB_ARGS=--join-loss 10 2000")
+    ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclone_localhost.xml;LATE_JOINERS_PUB_ARGS=--join-loss 10 2000 --timeout-s 60")
   set_tests_properties(dds_cyclone_interop PROPERTIES LABELS integration TIMEOUT 60
     ENVIRONMENT "CYCLONEDDS_URI=file://${CMAKE_CURRENT_SOURCE_DIR}/cyclone_localhost.xml")
 endif()
