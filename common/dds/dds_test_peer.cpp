@@ -22,6 +22,11 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+void PrintEvent(const char* role, const dds::StatusEvent& e) {
+  std::printf("%s: event %s on %s total %d current %d\n", role, dds::ToString(e.kind),
+              e.topic.Str().c_str(), e.total_count, e.current_count);
+}
+
 int RunPub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double period_ms,
            const std::string& then, double timeout_s) {
   auto pub = t.CreatePublisher<msg::ArmStiffness>(eo);
@@ -49,9 +54,7 @@ int RunPub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double 
   const bool acked = pub->WaitForAcknowledgments(std::chrono::seconds(static_cast<int>(timeout_s)));
   // Which readers came and went while writing (a reader unmatched early is a loss cause).
   dds::StatusEvent e;
-  while (t.events().TryPop(&e))
-    std::printf("pub: event %s on %s total %d current %d\n", dds::ToString(e.kind),
-                std::string(e.topic.View()).c_str(), e.total_count, e.current_count);
+  while (t.events().TryPop(&e)) PrintEvent("pub", e);
   std::printf("pub: published %d, all acknowledged: %s, matched %d\n", count, acked ? "yes" : "no",
               pub->matched());
   std::fflush(stdout);
@@ -108,8 +111,7 @@ int RunSub(dds::Transport& t, const dds::EndpointOptions& eo, int count, double 
     });
     dds::StatusEvent e;
     while (t.events().TryPop(&e)) {
-      std::printf("sub: event %s on %s total %d current %d\n", dds::ToString(e.kind),
-                  e.topic.Str().c_str(), e.total_count, e.current_count);
+      PrintEvent("sub", e);
       // Only after all samples: missed deadlines during start-up are not the publisher stopping.
       if (e.kind == dds::StatusKind::kDeadlineMissed && received >= count) deadline_missed = true;
       if (e.kind == dds::StatusKind::kLivelinessLost) {

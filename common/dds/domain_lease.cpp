@@ -12,6 +12,8 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "dds/participant_id.hpp"
+
 namespace tonus::dds {
 namespace {
 
@@ -36,12 +38,11 @@ std::string DomainLockDir() {
 }
 
 int RemoveShmPortsOfDomain(int domain) {
-  // RTPS default port mapping (PB 7400, DG 250): every port of a domain lies in this range.
-  const int first = 7400 + 250 * domain, last = first + 249;
+  const int first = DomainFirstPort(domain);
   int removed = 0;
-  for (int port = first; port <= last; ++port)
+  for (int port = first; port < first + kPortsPerDomain; ++port)
     for (const char* suffix : {"", "_el", "_sl"}) {
-      const std::string path = "/dev/shm/fastrtps_port" + std::to_string(port) + suffix;
+      const std::string path = ShmPortFile(port) + suffix;
       if (std::remove(path.c_str()) == 0) ++removed;
     }
   return removed;

@@ -45,11 +45,11 @@ class DomainLease {
 std::string DomainLockDir();
 
 // Removes Fast DDS's shared-memory port files (/dev/shm/fastrtps_port<P>, _el, _sl) of the RTPS
-// port range of `domain` (7400 + 250 domain .. + 249). Only for a domain this process holds a
-// lease on (Acquire calls it for every id it leases): a killed process leaves its ports behind,
-// and the next participant to take the same port id reuses the old port with the old settings
-// (its 1 s shared-memory healthy check, docs/dds.md "Stalled subscribers and shared memory").
-// Returns how many files were removed.
+// port range of `domain` (DomainFirstPort .. + kPortsPerDomain - 1, dds/participant_id.hpp). Only
+// for a domain this process holds a lease on (Acquire calls it for every id it leases): a killed
+// process leaves its ports behind, and the next participant to take the same port id reuses the old
+// port with the old settings (its 1 s shared-memory healthy check, docs/dds.md "Stalled subscribers
+// and shared memory"). Returns how many files were removed.
 int RemoveShmPortsOfDomain(int domain);
 
 // The domain a test uses: TONUS_TEST_DOMAIN_BASE + offset when the ctest wrapper set it (offset

@@ -170,10 +170,10 @@ bool UsesShm(const fdds::DomainParticipantQos& pqos) {
 
 // Participant ids of this process' live participants, whatever their domain: Fast DDS 2.9
 // refuses a second participant with an id already used in the process on any domain ("same ID
-// already exists"), and the shared-memory files only show the ids of one domain. Counted (a
-// multiset) because Fast DDS's auto ids of UDP-only participants are tracked too.
+// already exists"), and the shared-memory files only show the ids of one domain. Fast DDS's
+// automatic ids of UDP-only participants are in it too.
 std::mutex ids_in_process_mutex;
-std::multiset<int> ids_in_process;
+std::set<int> ids_in_process;
 std::mutex participant_creation_mutex;
 
 // The participant id Fast DDS gave `participant`: GUID prefix bytes 8..11, little-endian (what
@@ -245,8 +245,7 @@ struct FastDdsTransport::Impl {
       participant->delete_contained_entities();
       fdds::DomainParticipantFactory::get_instance()->delete_participant(participant);
       std::lock_guard<std::mutex> guard(ids_in_process_mutex);
-      const auto it = ids_in_process.find(id_in_process);
-      if (it != ids_in_process.end()) ids_in_process.erase(it);
+      ids_in_process.erase(id_in_process);
     }
   }
 

@@ -12,9 +12,13 @@
 
 namespace tonus::dds {
 
-int MetatrafficUnicastPort(int domain, int id) { return 7400 + 250 * domain + 10 + 2 * id; }
-int UserUnicastPort(int domain, int id) { return 7400 + 250 * domain + 11 + 2 * id; }
-int DiscoveryMulticastPort(int domain) { return 7400 + 250 * domain; }
+int DomainFirstPort(int domain) { return 7400 + kPortsPerDomain * domain; }
+std::string ShmPortFile(int port, const std::string& dir) {
+  return dir + "/fastrtps_port" + std::to_string(port);
+}
+int MetatrafficUnicastPort(int domain, int id) { return DomainFirstPort(domain) + 10 + 2 * id; }
+int UserUnicastPort(int domain, int id) { return DomainFirstPort(domain) + 11 + 2 * id; }
+int DiscoveryMulticastPort(int domain) { return DomainFirstPort(domain); }
 
 const char* ToString(ShmPortState state) {
   switch (state) {
@@ -55,7 +59,7 @@ bool AnyLiveParticipant(int domain, const ShmPortProbe& probe, int max_id) {
 }
 
 ShmPortState ProbeShmPort(int port, const std::string& dir) {
-  const std::string segment = dir + "/fastrtps_port" + std::to_string(port);
+  const std::string segment = ShmPortFile(port, dir);
   const std::string lock = segment + "_el";
   // No O_CREAT: a probe must not leave a lock file that would make the port look left behind.
   const int fd = ::open(lock.c_str(), O_RDONLY | O_CLOEXEC);
@@ -104,7 +108,7 @@ ParticipantIdLock::~ParticipantIdLock() {
 }
 
 SharedPortHold::SharedPortHold(int port, const std::string& dir) {
-  const std::string path = dir + "/fastrtps_port" + std::to_string(port) + "_sl";
+  const std::string path = ShmPortFile(port, dir) + "_sl";
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);  // never created here
   if (fd < 0) return;
   if (::flock(fd, LOCK_SH | LOCK_NB) != 0) {  // only an exclusive holder refuses: Fast DDS's

@@ -15,8 +15,15 @@
 
 namespace tonus::dds {
 
-// RTPS default port mapping (PB 7400, DG 250, PG 2, d1 10, d3 11): the unicast ports of
-// participant `id` on `domain`. Fast DDS's SHM transport names a port's segment after it.
+// RTPS default port mapping (PB 7400, DG 250): every port of `domain` lies in
+// [DomainFirstPort(domain), DomainFirstPort(domain) + kPortsPerDomain).
+inline constexpr int kPortsPerDomain = 250;
+int DomainFirstPort(int domain);
+// Fast DDS's shared-memory segment of `port` in `dir`; its lock files add "_el" (a unicast
+// port's reader) or "_sl" (a shared port's readers).
+std::string ShmPortFile(int port, const std::string& dir = "/dev/shm");
+// The same mapping (PG 2, d1 10, d3 11): the unicast ports of participant `id` on `domain`.
+// Fast DDS's SHM transport names a port's segment after it.
 int MetatrafficUnicastPort(int domain, int id);
 int UserUnicastPort(int domain, int id);
 // The domain's discovery multicast port (d0 0): one segment every participant of the host reads.
